@@ -23,7 +23,7 @@ import numpy as np
 from refdem.biaxial import BiaxialCell, align_on_linear_regime, cell_scene, run_cell
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.runner import load_checkpoint
-from refdem.simulation import Simulation, SimulationError
+from refdem.simulation import Simulation, SimulationError, preferred_engine
 
 QUICK_CELL = BiaxialCell(
     particles=100, lid_speed=0.025, max_strain=0.08, dt_fraction=0.1, output_every=100,
@@ -73,7 +73,7 @@ def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
     return strain is not None and len(strain) > 0 and strain[-1] >= cell.max_strain * (1 - FINISHED_STRAIN_TOLERANCE)
 
 
-def run_one(cell: BiaxialCell, folder: str | Path) -> str:
+def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None) -> str:
     """Run (or resume) one variant in ``folder`` unless it is finished; returns the folder.
 
     Raises
@@ -85,7 +85,7 @@ def run_one(cell: BiaxialCell, folder: str | Path) -> str:
     folder = Path(folder)
     if not is_finished(cell, folder):
         try:
-            run_cell(cell, folder)
+            run_cell(cell, folder, engine=engine)
         except SimulationError as error:
             raise RuntimeError(f"variant {cell.label} stopped: {error} (state in {folder})") from None
     return str(folder)
@@ -96,7 +96,8 @@ def _estimated_cost(cell: BiaxialCell) -> float:
     return cell.monomers * cell.particles * math.sqrt(cell.youngs_modulus) / cell.dt_fraction
 
 
-def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None) -> dict[str, Path]:
+def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None,
+                 engine: str | None = None) -> dict[str, Path]:
     """Run every distinct cell of ``cells`` in ``out_dir/runs/<label>``.
 
     Parameters
@@ -106,6 +107,8 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         Local processes (ignored with ``scheduler``).
     scheduler : str, optional
         Address of a Dask scheduler (``"tcp://HOST:PORT"``); needs ``dask[distributed]``.
+    engine : str, optional
+        Simulation engine (default :func:`refdem.simulation.preferred_engine`).
 
     Returns
     -------
@@ -129,25 +132,26 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
                      key=_estimated_cost, reverse=True)
     if not pending:
         return folders
+    engine = engine or preferred_engine()
     if scheduler is not None:
-        _run_on_dask(pending, folders, scheduler)
+        _run_on_dask(pending, folders, scheduler, engine)
     elif workers == 1 or len(pending) == 1:
         for cell in pending:
-            run_one(cell, folders[cell.label])
+            run_one(cell, folders[cell.label], engine)
     else:
         with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
-            for future in [pool.submit(run_one, cell, folders[cell.label]) for cell in pending]:
+            for future in [pool.submit(run_one, cell, folders[cell.label], engine) for cell in pending]:
                 future.result()
     return folders
 
 
-def _run_on_dask(cells, folders, scheduler: str) -> None:
+def _run_on_dask(cells, folders, scheduler: str, engine: str) -> None:
     try:
         from distributed import Client
     except ImportError as error:
         raise ValueError("--scheduler needs dask[distributed] (pip install 'refdem[cluster]')") from error
     with Client(scheduler) as client:
-        futures = [client.submit(run_one, cell, str(folders[cell.label]), pure=False, key=f"refdem-{cell.label}")
+        futures = [client.submit(run_one, cell, str(folders[cell.label]), engine, pure=False, key=f"refdem-{cell.label}")
                    for cell in cells]
         client.gather(futures)
 
@@ -198,8 +202,10 @@ def final_simulation(cell: BiaxialCell, folder: str | Path) -> Simulation:
     """The compression simulation of a finished run, restored to its last checkpoint."""
     folder = Path(folder)
     prepared = load_npz(folder / "prepared.npz")
-    simulation = Simulation(cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"]))
-    load_checkpoint(folder / "compression" / "checkpoint.npz", simulation)
+    checkpoint = folder / "compression" / "checkpoint.npz"
+    simulation = Simulation(cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"]),
+                            engine=str(load_npz(checkpoint)["engine"]))
+    load_checkpoint(checkpoint, simulation)
     return simulation
 
 

@@ -30,7 +30,7 @@ from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
 from refdem.runner import run_with_output
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
-from refdem.simulation import Simulation
+from refdem.simulation import Simulation, preferred_engine
 
 WALL_THICKNESS_FACTOR = 4.0
 """Walls are this many base radii thick: far thicker than any overlap, so nothing tunnels."""
@@ -261,12 +261,15 @@ def _rms_speed(simulation: Simulation) -> float:
     return float(np.sqrt(np.mean(np.sum(simulation.state.velocity[free] ** 2, axis=1))))
 
 
-def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False) -> dict:
-    """Run (or reload) the preparation; returns the prepared state (``prepared.npz``)."""
+def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: str | None = None) -> dict:
+    """Run (or reload) the preparation; returns the prepared state (``prepared.npz``).
+
+    ``engine`` defaults to :func:`refdem.simulation.preferred_engine`.
+    """
     prepared_path = out_dir / "prepared.npz"
     if prepared_path.exists():
         return load_npz(prepared_path)
-    simulation = Simulation(cell_scene(cell, "preparation"))
+    simulation = Simulation(cell_scene(cell, "preparation"), engine=engine or preferred_engine())
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
     minimum_steps = int(cell.min_settle_time / simulation.dt)
 
@@ -288,10 +291,10 @@ def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False) -> dict:
     return prepared
 
 
-def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False):
+def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str | None = None):
     """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
     scene = cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"])
-    simulation = Simulation(scene)
+    simulation = Simulation(scene, engine=engine or preferred_engine())
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
     initial_height = float(prepared["walls"][1, 1] - prepared["walls"][0, 1] - thickness)
     steps = int(math.ceil(cell.max_strain * initial_height / cell.lid_speed / simulation.dt))
@@ -302,12 +305,16 @@ def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = 
     )
 
 
-def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False):
-    """Preparation then compression in ``out_dir``; both resume from what is already there."""
+def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str | None = None):
+    """Preparation then compression in ``out_dir``; both resume from what is already there.
+
+    ``engine`` (default :func:`refdem.simulation.preferred_engine`) must be the one that
+    wrote any checkpoint being resumed.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    prepared = prepare(cell, out_dir, progress=progress)
-    return compress(cell, out_dir, prepared, progress=progress)
+    prepared = prepare(cell, out_dir, progress=progress, engine=engine)
+    return compress(cell, out_dir, prepared, progress=progress, engine=engine)
 
 
 def align_on_linear_regime(strain, stress, baseline=0.0, low=0.2, high=0.6):

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from refdem.biaxial_cli import add_biaxial_arguments, cell_from_table, run_biaxial
 from refdem.scene import Scene, SceneError, read_toml
+from refdem.simulation import ENGINES
 
 
 def _command_shapes(arguments) -> int:
@@ -41,7 +42,7 @@ def _command_run(arguments) -> int:
             raise SceneError(f"{arguments.scene}: a biaxial cell file holds only the table [biaxial_cell]")
         return run_biaxial(arguments, cell_from_table(data["biaxial_cell"]))
     scene = Scene.from_dict(data)
-    simulation = Simulation(scene, engine=arguments.engine)
+    simulation = Simulation(scene, engine=arguments.engine or "vectorized")
     steps = arguments.steps or scene.output.steps
     duration = arguments.until or scene.output.duration
     if not steps and duration:
@@ -75,7 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run a TOML scene, or 'biaxial' for the paper's test")
     run.add_argument("scene", help="a scene file (TOML) or 'biaxial'")
     run.add_argument("--out", default=None, help="output folder (default: run-<scene name>)")
-    run.add_argument("--engine", choices=("vectorized", "plain"), default="vectorized")
+    run.add_argument("--engine", choices=ENGINES, default=None,
+                     help="default: compiled for 'biaxial' and cell files (vectorized without numba), "
+                          "vectorized for scene files")
     run.add_argument("--resume", action="store_true", help="continue from the checkpoint in --out")
     run.add_argument("--steps", type=_positive_int, default=0, help="number of steps (total)")
     run.add_argument("--until", type=_positive_float, default=0.0, help="simulated time [s]")

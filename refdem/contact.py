@@ -39,8 +39,8 @@ def characteristic_length(lever_p, lever_q, p_is_wall, q_is_wall):
     -------
     ndarray, shape (C,)
     """
-    lever_p = np.asarray(lever_p, dtype=float)
-    lever_q = np.asarray(lever_q, dtype=float)
+    lever_p = np.asarray(lever_p, dtype=np.float64)
+    lever_q = np.asarray(lever_q, dtype=np.float64)
     general = 4.0 * lever_p * lever_q / (lever_p + lever_q)
     return np.where(p_is_wall, 4.0 * lever_q, np.where(q_is_wall, 4.0 * lever_p, general))
 
@@ -74,8 +74,8 @@ def exact_area_rate(area_gradient, area_rate_moment, relative_translation, relat
     ndarray, shape (C,)
         ``dA/dt`` [m²/s], positive while the overlap grows.
     """
-    gradient = np.asarray(area_gradient, dtype=float)
-    translation = np.asarray(relative_translation, dtype=float)
+    gradient = np.asarray(area_gradient, dtype=np.float64)
+    translation = np.asarray(relative_translation, dtype=np.float64)
     return (
         gradient[..., 0] * translation[..., 0]
         + gradient[..., 1] * translation[..., 1]

@@ -26,6 +26,7 @@ from dataclasses import fields, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
+from refdem.simulation import ENGINES
 
 FIGURE_MODULES = {
     "fig5": "paper_figures.fig5_cell",
@@ -54,7 +55,7 @@ def _variants_of(name: str, base, seeds) -> list:
 
 
 def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | None,
-                seeds: tuple[int, ...] | None = None) -> list[Path]:
+                seeds: tuple[int, ...] | None = None, engine: str | None = None) -> list[Path]:
     """Run all variants of ``names`` in one pool, then write each figure; returns the files.
 
     ``seeds`` (default: the base cell's seed) are the seeds of the results table; the
@@ -68,7 +69,7 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     base = base_cell(mode)
     seeds = tuple(seeds or (base.seed,))
     cells = [cell for name in names for cell in _variants_of(name, base, seeds)]
-    run_variants(cells, out_dir, workers, scheduler)
+    run_variants(cells, out_dir, workers, scheduler, engine)
     config = {"mode": mode, "out_dir": str(out_dir), "workers": workers, "scheduler": scheduler, "seeds": seeds}
     written = []
     for name in names:
@@ -113,7 +114,8 @@ def _command_figures(arguments) -> int:
     names = arguments.only or list(FIGURE_MODULES)
     out_dir = Path(arguments.out or f"figures-{mode}")
     started = time.perf_counter()
-    for path in run_figures(names, mode, out_dir, arguments.workers, arguments.scheduler, arguments.seeds):
+    for path in run_figures(names, mode, out_dir, arguments.workers, arguments.scheduler, arguments.seeds,
+                            arguments.engine):
         print(path)
     print(f"[refdem] figures ({mode}) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
     return 0
@@ -126,7 +128,8 @@ def _command_sweep(arguments) -> int:
     cells = load_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")
     started = time.perf_counter()
-    for label, folder in run_variants(cells, out_dir, arguments.workers, arguments.scheduler).items():
+    for label, folder in run_variants(cells, out_dir, arguments.workers, arguments.scheduler,
+                                      arguments.engine).items():
         print(f"{label}\t{folder}")
     for path in sweep_report.write(cells, out_dir, f"Sweep {Path(arguments.sweep).name}"):
         print(path)
@@ -144,6 +147,8 @@ def _workers(text: str) -> int:
 def _add_execution_arguments(parser) -> None:
     parser.add_argument("--workers", type=_workers, default=2, help="local worker processes (default 2)")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT")
+    parser.add_argument("--engine", choices=ENGINES, default=None,
+                        help="simulation engine (default: compiled, or vectorized without numba)")
 
 
 def register(commands) -> None:

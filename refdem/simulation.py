@@ -14,6 +14,7 @@ leaves the last complete step intact for a checkpoint.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,8 +27,28 @@ from refdem.model import Model, build_model
 from refdem.scene import Scene
 from refdem.state import Ledger, State
 
-ENGINES = ("vectorized", "plain")
+ENGINES = ("vectorized", "plain", "compiled")
 CONTACT_EFFECTS = frozenset({"normal_elastic", "normal_damping", "friction"})
+
+
+def preferred_engine() -> str:
+    """``"compiled"`` when numba can be imported, else ``"vectorized"`` (said once, on stderr).
+
+    Biaxial runs, sweeps and figures use this engine unless told otherwise.
+    """
+    global _fallback_reported
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        if not _fallback_reported:
+            print("[refdem] numba cannot be imported: using the vectorized engine instead of the compiled one",
+                  file=sys.stderr)
+            _fallback_reported = True
+        return "vectorized"
+    return "compiled"
+
+
+_fallback_reported = False
 
 
 class SimulationError(RuntimeError):
@@ -59,9 +80,10 @@ class Simulation:
     Parameters
     ----------
     scene : Scene
-    engine : {"vectorized", "plain"}
-        The fast engine, or the readable oracle (same law, independent geometry and broad
-        phase).
+    engine : {"vectorized", "plain", "compiled"}
+        The vectorised numpy engine, the readable oracle (same law, independent geometry and
+        broad phase), or the compiled engine (numba: the same law, the plain engine's
+        overlap algorithm and a cell-list broad phase, the whole step in compiled code).
 
     Examples
     --------
@@ -81,6 +103,11 @@ class Simulation:
         self._needs_memory = "friction" in scene.effects or (
             "normal_damping" in scene.effects and scene.contact.area_rate == "backward"
         )
+        self._compiled = None
+        if engine == "compiled":
+            from refdem.compiled.engine import CompiledEngine
+
+            self._compiled = CompiledEngine(self.model, self._uses_contacts, self._needs_memory)
         self._servo_gap_monomers = {}
         if self.model.servo is not None:
             self._servo_gap_monomers = {
@@ -186,6 +213,8 @@ class Simulation:
         )
 
     def _advance(self, state: State) -> State:
+        if self._compiled is not None:
+            return self._advance_compiled(state)
         model = self.model
         integrator = model.integrator
         dt = model.dt
@@ -245,6 +274,16 @@ class Simulation:
         self._check_finite(new_state)
         return new_state
 
+    def _advance_compiled(self, state: State) -> State:
+        """The same step by the compiled engine (:mod:`refdem.compiled.step`)."""
+        from refdem.compiled.step import STATUS_RUNAWAY_OVERLAP
+
+        status, new_state, (ratio, first, second) = self._compiled.advance(state)
+        if status == STATUS_RUNAWAY_OVERLAP:
+            raise self._runaway_overlap(first, second, ratio, new_state.step)
+        self._check_finite(new_state)
+        return new_state
+
     def _servo_speed(self, position, angle, body_force) -> np.ndarray:
         """Paper eqs. (4–5): ``dx = dt²/M (p l_y + ΣF)`` along each wall's inward direction.
 
@@ -285,7 +324,13 @@ class Simulation:
         body_force = np.zeros((model.body_count, 2))
         body_torque = np.zeros(model.body_count)
         contacts = result = new_memory = None
-        if self._uses_contacts:
+        if self._compiled is not None:
+            body_force, body_torque, contacts, result, new_memory, _ = self._compiled.evaluate(
+                position, angle, velocity, angular_velocity, memory
+            )
+            if contacts is not None:
+                self._check_overlap_depth(contacts, step)
+        elif self._uses_contacts:
             world = world_polygons(model.body_frame, model.monomer_body, position, angle)
             world_centroid = world_points(model.monomer_centroid, model.monomer_body, position, angle)
             contacts = self._detect(
@@ -341,13 +386,18 @@ class Simulation:
         ratios = contacts.area / np.minimum(model.monomer_area[contacts.first], model.monomer_area[contacts.second])
         worst = int(np.argmax(ratios))
         if ratios[worst] > self.scene.max_overlap_fraction:
-            names = [model.names[model.monomer_body[monomer]] for monomer in (contacts.first[worst], contacts.second[worst])]
-            raise SimulationError(
-                f"step {step}: runaway overlap between bodies {names[0]!r} and {names[1]!r}: "
-                f"overlap area {ratios[worst]:.3g} of the smaller monomer exceeds max_overlap_fraction = "
-                f"{self.scene.max_overlap_fraction} (time step too large, or bodies set up overlapping?)",
-                step,
-            )
+            raise self._runaway_overlap(contacts.first[worst], contacts.second[worst], ratios[worst], step)
+
+    def _runaway_overlap(self, first: int, second: int, ratio: float, step: int) -> "SimulationError":
+        """The error for an overlap of monomers ``first`` and ``second`` above the limit."""
+        model = self.model
+        names = [model.names[model.monomer_body[monomer]] for monomer in (first, second)]
+        return SimulationError(
+            f"step {step}: runaway overlap between bodies {names[0]!r} and {names[1]!r}: "
+            f"overlap area {ratio:.3g} of the smaller monomer exceeds max_overlap_fraction = "
+            f"{self.scene.max_overlap_fraction} (time step too large, or bodies set up overlapping?)",
+            step,
+        )
 
     def _body_contact_count(self, contacts: Contacts | None) -> int:
         """Distinct pairs of free bodies touching (a cluster pair counts once)."""

@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-ENGINES = ("vectorized", "plain")
+from refdem.simulation import ENGINES
 
 
 def register(commands) -> None:

@@ -31,14 +31,15 @@ def grains_on_floor(seed_velocity: float = -0.2) -> dict:
     }
 
 
-def test_resume_reproduces_the_uninterrupted_run_bit_for_bit(tmp_path):
+@pytest.mark.parametrize("engine", ["vectorized", "compiled"])
+def test_resume_reproduces_the_uninterrupted_run_bit_for_bit(tmp_path, engine):
     scene = Scene.from_dict(grains_on_floor())
-    run_with_output(Simulation(scene), tmp_path / "whole", 600)
-    interrupted = Simulation(scene)
+    run_with_output(Simulation(scene, engine=engine), tmp_path / "whole", 600)
+    interrupted = Simulation(scene, engine=engine)
     run_with_output(interrupted, tmp_path / "parts", 400)
     assert interrupted.state.contact_count > 0  # the checkpoint holds live friction springs
     assert len(interrupted.state.memory.keys) > 0
-    resumed = Simulation(scene)
+    resumed = Simulation(scene, engine=engine)
     result = run_with_output(resumed, tmp_path / "parts", 600, resume=True)
     assert result.steps == 200
     whole_csv = (tmp_path / "whole" / "timeseries.csv").read_text()
@@ -50,14 +51,15 @@ def test_resume_reproduces_the_uninterrupted_run_bit_for_bit(tmp_path):
     assert len(read_csv(tmp_path / "whole" / "timeseries.csv")["step"]) == 600 // 50 + 1
 
 
-def test_resume_from_a_mid_run_checkpoint_matches(tmp_path):
+@pytest.mark.parametrize("engine", ["vectorized", "compiled"])
+def test_resume_from_a_mid_run_checkpoint_matches(tmp_path, engine):
     # checkpoint_every = 200: a run to 500 leaves checkpoint.npz from the end (step 500);
     # a run to 600 resumed from it must equal the uninterrupted one exactly
     scene = Scene.from_dict(grains_on_floor())
-    reference = Simulation(scene)
+    reference = Simulation(scene, engine=engine)
     reference.run(steps=600)
-    run_with_output(Simulation(scene), tmp_path, 500)
-    resumed = Simulation(scene)
+    run_with_output(Simulation(scene, engine=engine), tmp_path, 500)
+    resumed = Simulation(scene, engine=engine)
     run_with_output(resumed, tmp_path, 600, resume=True)
     np.testing.assert_array_equal(resumed.state.position, reference.state.position)
     np.testing.assert_array_equal(resumed.state.nordsieck, reference.state.nordsieck)

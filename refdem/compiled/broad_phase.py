@@ -1,0 +1,183 @@
+"""Candidate monomer pairs from bounding boxes on a uniform grid, compiled.
+
+The compiled engine finds the pairs whose axis-aligned bounding boxes overlap with a cell
+list instead of the vectorised engine's sort-and-sweep; both return exactly the pairs of
+the brute-force oracle :func:`refdem.broadphase.brute_force_pairs`, filtered as the engines
+filter them (``docs/model.md#contact-detection``):
+
+* boxes are closed (boxes that only touch overlap);
+* monomers of one body never pair, nor two bodies that are both non-free (walls);
+* pairs come out as ``first < second``, sorted by ``first`` and then by ``second``, so that
+  forces are reduced in the same order by every engine.
+
+Method: the cell size h is the largest box side among the "small" monomers (those within
+four times the median box side); a small monomer is filed in the cell of its box's lower
+corner, so that a box can only overlap boxes filed in the 3 × 3 cells around its own.
+Monomers larger than that (walls) are tested against every other monomer: there are few.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Monomers whose box side exceeds this multiple of the median side are not put on the grid.
+LARGE_MONOMER_FACTOR = 4.0
+#: Upper bound of grid cells per small monomer; a sparse scene gets coarser cells instead.
+MAX_CELLS_PER_MONOMER = 4.0
+
+
+@njit(cache=True)
+def bounding_boxes(x, y, count):
+    """Boxes of polygons given as rows of x, y (M, n_max): ``(lower (M, 2), upper (M, 2))`` [m]."""
+    monomers = len(count)
+    lower = np.empty((monomers, 2))
+    upper = np.empty((monomers, 2))
+    for monomer in range(monomers):
+        low_x = high_x = x[monomer, 0]
+        low_y = high_y = y[monomer, 0]
+        for index in range(1, count[monomer]):
+            low_x = min(low_x, x[monomer, index])
+            high_x = max(high_x, x[monomer, index])
+            low_y = min(low_y, y[monomer, index])
+            high_y = max(high_y, y[monomer, index])
+        lower[monomer, 0] = low_x
+        lower[monomer, 1] = low_y
+        upper[monomer, 0] = high_x
+        upper[monomer, 1] = high_y
+    return lower, upper
+
+
+@njit(cache=True)
+def _boxes_overlap(lower, upper, first, second):
+    return (lower[first, 0] <= upper[second, 0] and lower[second, 0] <= upper[first, 0]
+            and lower[first, 1] <= upper[second, 1] and lower[second, 1] <= upper[first, 1])
+
+
+@njit(cache=True)
+def _append(first, second, size, index_p, index_q):
+    """Append a pair, doubling the arrays when full; returns (first, second, size)."""
+    if size == len(first):
+        grown_first = np.empty(2 * len(first) + 16, dtype=np.int64)
+        grown_second = np.empty(2 * len(first) + 16, dtype=np.int64)
+        grown_first[:size] = first[:size]
+        grown_second[:size] = second[:size]
+        first, second = grown_first, grown_second
+    first[size] = index_p
+    second[size] = index_q
+    return first, second, size + 1
+
+
+@njit(cache=True)
+def candidate_pairs(lower, upper, monomer_body, body_is_free):
+    """Monomer pairs with overlapping boxes, of different bodies, at least one body free.
+
+    Parameters
+    ----------
+    lower, upper : ndarray, shape (M, 2)
+        Box corners [m].
+    monomer_body : ndarray of int64, shape (M,)
+    body_is_free : ndarray of bool, shape (B,)
+
+    Returns
+    -------
+    first, second : ndarray of int64, shape (K,)
+        ``first < second``, sorted by ``first`` then ``second``.
+    """
+    monomers = len(monomer_body)
+    side = np.empty(monomers)
+    for monomer in range(monomers):
+        side[monomer] = max(upper[monomer, 0] - lower[monomer, 0], upper[monomer, 1] - lower[monomer, 1])
+    limit = LARGE_MONOMER_FACTOR * np.median(side)
+    is_large = side > limit
+    cell = 0.0
+    origin_x = np.inf
+    origin_y = np.inf
+    top_x = -np.inf
+    top_y = -np.inf
+    small = 0
+    for monomer in range(monomers):
+        if not is_large[monomer]:
+            small += 1
+            cell = max(cell, side[monomer])
+            origin_x = min(origin_x, lower[monomer, 0])
+            origin_y = min(origin_y, lower[monomer, 1])
+            top_x = max(top_x, lower[monomer, 0])
+            top_y = max(top_y, lower[monomer, 1])
+    large = np.flatnonzero(is_large)
+
+    first = np.empty(8 * monomers + 16, dtype=np.int64)
+    second = np.empty(8 * monomers + 16, dtype=np.int64)
+    size = 0
+    cells_x = cells_y = 1
+    cell_start = np.zeros(2, dtype=np.int64)
+    cell_items = np.empty(0, dtype=np.int64)
+    cell_of = np.zeros(monomers, dtype=np.int64)
+    if small > 0:
+        cell = max(cell, 1e-300)
+        span = max(top_x - origin_x, top_y - origin_y)
+        cells_x = int((top_x - origin_x) / cell) + 1
+        cells_y = int((top_y - origin_y) / cell) + 1
+        if cells_x * cells_y > MAX_CELLS_PER_MONOMER * small + 64:
+            cell = max(cell, span / math.sqrt(MAX_CELLS_PER_MONOMER * small))
+            cells_x = int((top_x - origin_x) / cell) + 1
+            cells_y = int((top_y - origin_y) / cell) + 1
+        cell_start = np.zeros(cells_x * cells_y + 1, dtype=np.int64)
+        for monomer in range(monomers):
+            if not is_large[monomer]:
+                column = min(int((lower[monomer, 0] - origin_x) / cell), cells_x - 1)
+                row = min(int((lower[monomer, 1] - origin_y) / cell), cells_y - 1)
+                cell_of[monomer] = row * cells_x + column
+                cell_start[cell_of[monomer] + 1] += 1
+        for index in range(cells_x * cells_y):
+            cell_start[index + 1] += cell_start[index]
+        fill = cell_start[:-1].copy()
+        cell_items = np.empty(small, dtype=np.int64)
+        for monomer in range(monomers):
+            if not is_large[monomer]:
+                cell_items[fill[cell_of[monomer]]] = monomer
+                fill[cell_of[monomer]] += 1
+
+    partners = np.empty(monomers, dtype=np.int64)
+    for monomer in range(monomers):
+        found = 0
+        body = monomer_body[monomer]
+        free = body_is_free[body]
+        if is_large[monomer]:
+            for other in range(monomer + 1, monomers):
+                if (monomer_body[other] != body and (free or body_is_free[monomer_body[other]])
+                        and _boxes_overlap(lower, upper, monomer, other)):
+                    partners[found] = other
+                    found += 1
+        else:
+            column = cell_of[monomer] % cells_x
+            row = cell_of[monomer] // cells_x
+            for neighbour_row in range(max(row - 1, 0), min(row + 2, cells_y)):
+                for neighbour_column in range(max(column - 1, 0), min(column + 2, cells_x)):
+                    neighbour = neighbour_row * cells_x + neighbour_column
+                    for slot in range(cell_start[neighbour], cell_start[neighbour + 1]):
+                        other = cell_items[slot]
+                        if (other > monomer and monomer_body[other] != body
+                                and (free or body_is_free[monomer_body[other]])
+                                and _boxes_overlap(lower, upper, monomer, other)):
+                            partners[found] = other
+                            found += 1
+            for other in large:
+                if (other > monomer and monomer_body[other] != body
+                        and (free or body_is_free[monomer_body[other]])
+                        and _boxes_overlap(lower, upper, monomer, other)):
+                    partners[found] = other
+                    found += 1
+        # insertion sort: a monomer has few partners
+        for index in range(1, found):
+            value = partners[index]
+            position = index - 1
+            while position >= 0 and partners[position] > value:
+                partners[position + 1] = partners[position]
+                position -= 1
+            partners[position + 1] = value
+        for index in range(found):
+            first, second, size = _append(first, second, size, monomer, partners[index])
+    return first[:size].copy(), second[:size].copy()

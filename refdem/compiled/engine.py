@@ -1,0 +1,183 @@
+"""The compiled engine's Python side: model arrays packed once, the state in and out.
+
+:class:`CompiledEngine` turns a :class:`~refdem.model.Model` into the flat arrays and switches
+of :mod:`refdem.compiled.step` when a simulation is built, and converts between the
+:class:`~refdem.state.State` the rest of the program uses and the compiled step's arrays. The
+first engine built in a process loads (or, on a fresh machine, compiles and caches) the
+machine code and says so in one line.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from refdem.compiled import step as compiled_step
+from refdem.history import ContactMemory
+from refdem.detection import Contacts
+from refdem.forces import ContactResult
+from refdem.state import State
+
+_SWITCH_NAMES = ("contacts", "normal_damping", "friction", "exact_area_rate", "chord_midpoint",
+                 "monomer_length", "memory", "gravity", "pressure_servo")
+_announced = False
+
+
+def _announce_machine_code(dispatcher, seconds: float) -> None:
+    """One line, once per process: how long loading or compiling the machine code took."""
+    global _announced
+    if _announced:
+        return
+    _announced = True
+    compiled = any(dispatcher.stats.cache_misses.values())
+    how = "compiled and cached for later runs" if compiled else "loaded from the on-disk cache"
+    print(f"[refdem] compiled engine: machine code {how} in {seconds:.1f} s", file=sys.stderr)
+
+
+class CompiledEngine:
+    """Steps and force evaluations of one model by compiled code.
+
+    Parameters
+    ----------
+    model : refdem.model.Model
+    uses_contacts, needs_memory : bool
+        Whether the scene lists a contact effect, and keeps a contact memory (friction
+        springs or previous areas), as decided by the simulation.
+    """
+
+    def __init__(self, model, uses_contacts: bool, needs_memory: bool):
+        scene = model.scene
+        law = scene.contact
+        effects = scene.effects
+        self.model = model
+        self.needs_memory = needs_memory
+        switches = {
+            "contacts": uses_contacts,
+            "normal_damping": "normal_damping" in effects,
+            "friction": "friction" in effects,
+            "exact_area_rate": law.area_rate == "exact",
+            "chord_midpoint": law.force_point == "chord_midpoint",
+            "monomer_length": law.characteristic_length == "monomer",
+            "memory": needs_memory,
+            "gravity": model.gravity is not None,
+            "pressure_servo": model.servo is not None,
+        }
+        self.switches = np.array([switches[name] for name in _SWITCH_NAMES], dtype=np.bool_)
+        gravity = model.gravity if model.gravity is not None else np.zeros(2)
+        servo = model.servo
+        self.parameters = np.array([
+            law.youngs_modulus, law.damping, law.friction, law.effective_tangential_stiffness,
+            law.tangential_damping, model.dt, np.nan if law.damping_cap is None else law.damping_cap, 0.0,
+            gravity[0], gravity[1], servo.mass if servo is not None else 1.0, scene.max_overlap_fraction,
+        ], dtype=np.float64)
+        frame = model.body_frame
+        integers = lambda values: np.ascontiguousarray(values, dtype=np.int64)  # noqa: E731
+        floats = lambda values: np.ascontiguousarray(values, dtype=np.float64)  # noqa: E731
+        self._geometry = (
+            floats(frame.x.T), floats(frame.y.T), integers(frame.count), integers(model.monomer_body),
+            floats(model.monomer_centroid), floats(model.monomer_area),
+        )
+        body_monomers = np.bincount(model.monomer_body, minlength=model.body_count)
+        self._monomer_offsets = integers(np.concatenate(([0], np.cumsum(body_monomers))))
+        self._bodies = (
+            floats(model.mass), floats(model.inertia), np.ascontiguousarray(model.is_free, dtype=np.bool_),
+            np.ascontiguousarray(model.is_wall, dtype=np.bool_), integers(model.free), integers(model.driven),
+        )
+        integrator = model.integrator
+        self._gear = (floats(integrator._pascal), floats(integrator.coefficients))
+        if servo is not None:
+            self._servo = (integers(servo.body), floats(servo.pressure), floats(servo.direction),
+                           integers(servo.gap_bodies))
+        else:
+            self._servo = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2), dtype=np.int64))
+        self._empty_memory = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+
+    def _memory_arrays(self, memory):
+        if memory is None:
+            return self._empty_memory
+        return (np.ascontiguousarray(memory.keys, dtype=np.int64), np.ascontiguousarray(memory.spring, dtype=np.float64),
+                np.ascontiguousarray(memory.area, dtype=np.float64))
+
+    def evaluate(self, position, angle, velocity, angular_velocity, memory):
+        """Forces at a state, as the other engines' ``Contacts`` and ``ContactResult``.
+
+        Returns
+        -------
+        body_force : ndarray, shape (B, 2); body_torque : ndarray, shape (B,)
+        contacts : Contacts or None
+        result : ContactResult or None
+            None when the scene lists no contact effect.
+        memory : ContactMemory or None
+            The memory after this evaluation (None when the scene keeps none).
+        worst : tuple
+            (ratio, first, second) of the deepest overlap, relative to the smaller monomer.
+        """
+        mass, inertia, is_free, is_wall, free, driven = self._bodies
+        (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
+         worst_ratio, worst) = compiled_step.evaluate(
+            np.ascontiguousarray(position, dtype=np.float64), np.ascontiguousarray(angle, dtype=np.float64),
+            np.ascontiguousarray(velocity, dtype=np.float64), np.ascontiguousarray(angular_velocity, dtype=np.float64),
+            *self._memory_arrays(memory), *self._geometry, mass, is_free, is_wall, self.parameters, self.switches,
+        )
+        if not self.switches[0]:
+            return body_force, body_torque, None, None, None, (0.0, -1, -1)
+        normal = overlap[:, 3:5].copy()
+        contacts = Contacts(
+            first=first, second=second, area=overlap[:, 0].copy(), centroid=overlap[:, 1:3].copy(), normal=normal,
+            area_gradient=overlap[:, 5:7].copy(), area_rate_moment=overlap[:, 7].copy(),
+            chord_midpoint=overlap[:, 8:10].copy() if self.switches[4] else None,
+        )
+        forces = (elastic + damping)[:, None] * normal + tangential[:, None] * np.column_stack([-normal[:, 1], normal[:, 0]])
+        result = ContactResult(
+            body_force=body_force, body_torque=body_torque, force=forces, point=point, normal=normal,
+            tangent=np.column_stack([-normal[:, 1], normal[:, 0]]), elastic=elastic, damping=damping,
+            tangential_force=tangential, spring=spring if self.switches[2] else None,
+        )
+        new_memory = None
+        if self.needs_memory:
+            new_memory = ContactMemory.remember(first * self.model.monomer_count + second, spring, contacts.area)
+        worst_pair = (float(worst_ratio), int(first[worst]) if worst >= 0 else -1, int(second[worst]) if worst >= 0 else -1)
+        return body_force, body_torque, contacts, result, new_memory, worst_pair
+
+    def advance(self, state: State):
+        """The state one step later, and what went wrong if anything.
+
+        Returns
+        -------
+        status : int
+            ``STATUS_OK``, ``STATUS_NOT_FINITE`` or ``STATUS_RUNAWAY_OVERLAP``.
+        state : State
+            The new state (when the status is not OK: the arrays where the step stopped, for
+            the error message).
+        worst : tuple
+            (ratio, first monomer, second monomer) of the deepest overlap.
+        """
+        started = time.perf_counter() if not _announced else None
+        outputs = compiled_step.advance(
+            state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
+            *self._memory_arrays(state.memory), state.servo_speed, *self._geometry, self._monomer_offsets,
+            *self._bodies, *self._gear, *self._servo, self.parameters, self.switches,
+        )
+        if started is not None:
+            _announce_machine_code(compiled_step.advance, time.perf_counter() - started)
+        (status, position, angle, velocity, angular_velocity, nordsieck, keys, spring, area, servo_speed,
+         body_force, contact_count, body_contact_count, power, worst_ratio, worst_first, worst_second) = outputs
+        step = state.step + 1
+        new_state = State(
+            step=step,
+            time=step * self.model.dt,
+            position=position,
+            angle=angle,
+            velocity=velocity,
+            angular_velocity=angular_velocity,
+            nordsieck=nordsieck,
+            memory=ContactMemory(keys, spring, area) if self.needs_memory else None,
+            ledger=state.ledger.advanced(power, self.model.dt),
+            servo_speed=servo_speed,
+            body_force=body_force,
+            contact_count=int(contact_count),
+            body_contact_count=int(body_contact_count),
+        )
+        return int(status), new_state, (float(worst_ratio), int(worst_first), int(worst_second))

@@ -1,0 +1,113 @@
+"""The contact law of :mod:`refdem.contact`, compiled, applied to the contacts of one step.
+
+The law exists once: the functions of :mod:`refdem.contact` are compiled here as they are
+written (they use only arithmetic and numpy ufuncs on arrays), and :func:`contact_forces`
+applies them in the order of :func:`refdem.forces.contact_forces` (``docs/model.md#contact-law``):
+characteristic length (paper eq. 1), elastic force (eq. 2), damping (eq. 3) with the
+non-attraction cutoff, Cundall–Strack friction, then the reduction onto bodies in contact
+order (P then Q of every contact), so that clusters add up exactly as in the other engines.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from refdem import contact
+
+reduced_mass = njit(cache=True)(contact.reduced_mass)
+characteristic_length = njit(cache=True)(contact.characteristic_length)
+elastic_force = njit(cache=True)(contact.elastic_force)
+exact_area_rate = njit(cache=True)(contact.exact_area_rate)
+backward_area_rate = njit(cache=True)(contact.backward_area_rate)
+damping_force = njit(cache=True)(contact.damping_force)
+normal_force = njit(cache=True)(contact.normal_force)
+friction_force = njit(cache=True)(contact.friction_force)
+
+
+@njit(cache=True)
+def contact_forces(body_p, body_q, area, normal, gradient, rate_moment, point, reference_p, reference_q,
+                   spring, previous_area, position, velocity, angular_velocity, mass, is_wall, parameters,
+                   switches, body_force, body_torque):
+    """Forces of C contacts (the terms the scene lists), added onto ``body_force``/``body_torque``.
+
+    Parameters
+    ----------
+    body_p, body_q : ndarray of int64, shape (C,)
+        Bodies of P and Q.
+    area, rate_moment : ndarray, shape (C,)
+        Overlap area A [m²] and area-rate moment K [m²].
+    normal, gradient, point : ndarray, shape (C, 2)
+        Unit normal P → Q, area gradient G [m], force point [m].
+    reference_p, reference_q : ndarray, shape (C, 2)
+        Centres of mass that set the characteristic length (cluster or monomer) [m].
+    spring, previous_area : ndarray, shape (C,)
+        Contact memory (zeros for new contacts, or when the scene needs none).
+    position, velocity : ndarray, shape (B, 2); angular_velocity, mass : (B,); is_wall : bool (B,)
+    parameters : ndarray, shape (8,)
+        Y [N/m], gamma, mu, k_t [N/m], eta_t, dt [s], damping cap (NaN for none), unused.
+    switches : ndarray of bool, shape (3,)
+        damping listed, friction listed, exact area rate.
+    body_force : ndarray, shape (B, 2); body_torque : ndarray, shape (B,)
+        Accumulated in place (start from zeros).
+
+    Returns
+    -------
+    elastic, damping, tangential, spring : ndarray, shape (C,)
+        ``F_el``, the damping actually applied ``N - F_el``, ``F_t`` along ``t = (-n_y, n_x)``
+        and the updated springs [N].
+    """
+    youngs_modulus, damping, friction, stiffness, tangential_damping, dt, cap = parameters[:7]
+    uses_damping, uses_friction, exact_rate = switches[0], switches[1], switches[2]
+    contacts = len(area)
+    lever_p = np.hypot(point[:, 0] - reference_p[:, 0], point[:, 1] - reference_p[:, 1])
+    lever_q = np.hypot(point[:, 0] - reference_q[:, 0], point[:, 1] - reference_q[:, 1])
+    length = characteristic_length(lever_p, lever_q, is_wall[body_p], is_wall[body_q])
+    elastic = elastic_force(youngs_modulus, area, length)
+    pair_mass = reduced_mass(mass[body_p], mass[body_q])
+    if uses_damping:
+        if exact_rate:
+            translation = np.empty((contacts, 2))
+            for index in range(contacts):
+                p, q = body_p[index], body_q[index]
+                translation[index, 0] = (velocity[q, 0] + angular_velocity[q] * position[q, 1]
+                                         - (velocity[p, 0] + angular_velocity[p] * position[p, 1]))
+                translation[index, 1] = (velocity[q, 1] - angular_velocity[q] * position[q, 0]
+                                         - (velocity[p, 1] - angular_velocity[p] * position[p, 0]))
+            rate = exact_area_rate(gradient, rate_moment, translation,
+                                   angular_velocity[body_q] - angular_velocity[body_p])
+        else:
+            rate = backward_area_rate(area, previous_area, dt)
+        if np.isnan(cap):
+            dissipative = damping_force(damping, pair_mass, youngs_modulus, rate, length, elastic, None)
+        else:
+            dissipative = damping_force(damping, pair_mass, youngs_modulus, rate, length, elastic, cap)
+        total = normal_force(elastic, dissipative)
+    else:
+        total = normal_force(elastic, 0.0)
+    tangential = np.zeros(contacts)
+    new_spring = np.zeros(contacts)
+    if uses_friction:
+        tangential_velocity = np.empty(contacts)
+        for index in range(contacts):
+            p, q = body_p[index], body_q[index]
+            difference_x = (velocity[q, 0] - angular_velocity[q] * (point[index, 1] - position[q, 1])
+                            - (velocity[p, 0] - angular_velocity[p] * (point[index, 1] - position[p, 1])))
+            difference_y = (velocity[q, 1] + angular_velocity[q] * (point[index, 0] - position[q, 0])
+                            - (velocity[p, 1] + angular_velocity[p] * (point[index, 0] - position[p, 0])))
+            tangential_velocity[index] = -normal[index, 1] * difference_x + normal[index, 0] * difference_y
+        new_spring, tangential = friction_force(spring, tangential_velocity, total, friction, stiffness, dt,
+                                                tangential_damping, pair_mass)
+    for index in range(contacts):
+        p, q = body_p[index], body_q[index]
+        force_x = total[index] * normal[index, 0] - tangential[index] * normal[index, 1]
+        force_y = total[index] * normal[index, 1] + tangential[index] * normal[index, 0]
+        torque_q = (point[index, 0] - position[q, 0]) * force_y - (point[index, 1] - position[q, 1]) * force_x
+        torque_p = -((point[index, 0] - position[p, 0]) * force_y - (point[index, 1] - position[p, 1]) * force_x)
+        body_force[p, 0] += -force_x
+        body_force[p, 1] += -force_y
+        body_torque[p] += torque_p
+        body_force[q, 0] += force_x
+        body_force[q, 1] += force_y
+        body_torque[q] += torque_q
+    return elastic, total - elastic, tangential, new_spring

@@ -1,0 +1,534 @@
+"""The one-pair convex overlap, compiled: the algorithm of :func:`refdem.geometry.overlap`.
+
+The compiled engine clips every candidate pair with the method of the readable plain overlap
+(Sutherland–Hodgman clipping of P by the half-planes of Q, Green's theorem on the overlap
+polygon O, every edge of O classified as lying on ∂P, on ∂Q or on both), written as loops
+over one work buffer. The conventions are those of ``docs/model.md#overlap-geometry``:
+
+* area A, centroid F and the area gradient ``G = ∇_{x_Q} A`` (coincident edges count ½, so
+  that swapping P and Q gives ``-G`` and identical polygons give ``G = 0``);
+* the area-rate moment K with ``dA/dt = U·G + Ω K`` for the relative rigid motion of Q;
+* the unit normal ``n = -G/|G|`` from P towards Q; for containment (``|G| <= 1e-12 s``) the
+  line between the polygon centroids, or zero if they coincide;
+* touching (``A <= 1e-28 s²``) is no contact; s is the largest bounding-box side of the pair.
+
+Everything is computed relative to a reference point on a power-of-two grid coarser than s,
+so that coordinates offset by 1e4 m lose nothing (see :func:`refdem.geometry.overlap`).
+
+Speed without changing the result:
+
+* A half-plane of Q that contains a disc around P with a margin cannot cut P (it is skipped),
+  one that excludes the disc leaves nothing (no contact); clipping starts at the edge of Q
+  that P's centre lies deepest outside of, which leaves a small cap for the other edges.
+* Generic pairs take their edge classification from the clipping itself: an edge that leaves
+  a half-plane continues on that line of Q, every other edge on the line it came from. An
+  edge of O can lie on both outlines only if its end points are vertices of P or Q lying
+  within 1e-12 s of a line of the other polygon; the clipping sees every vertex of P near a
+  line of Q, and a vertex of Q inside P is an overlap vertex between two edges on ∂Q. Only
+  such degenerate pairs (shared or collinear edges, a vertex on an edge, identical
+  polygons) run the plain overlap's geometric classification and intersection points.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from refdem.compiled.broad_phase import bounding_boxes
+from refdem.geometry import LENGTH_TOLERANCE, TOUCHING_AREA_TOLERANCE
+
+#: Number of values returned per pair by :func:`pair_overlap` (see its docstring).
+RESULT_FIELDS = 10
+
+
+#: Rows of the work buffer of :func:`pair_overlap` (see :func:`work_buffer`).
+_P_X, _P_Y, _Q_X, _Q_Y, _P_LENGTH, _Q_LENGTH, _A_X, _A_Y, _B_X, _B_Y, _DISTANCE, _ON_BOTH = range(12)
+_CANDIDATE_X, _CANDIDATE_Y, _CLUSTER_X, _CLUSTER_Y, _CLUSTER_SIZE, _CLUSTER_FIRST = range(12, 18)
+_A_ON_Q, _B_ON_Q = 18, 19
+WORK_ROWS = 20
+
+
+def work_buffer(max_vertices: int) -> np.ndarray:
+    """Scratch space for :func:`pair_overlap` on polygons of up to ``max_vertices`` vertices."""
+    return np.zeros((WORK_ROWS, 4 * max_vertices + 4))
+
+
+@njit(cache=True)
+def _on_q_row(vertex_row):
+    """Row of the "edge lies on ∂Q" marks that belongs to the vertex rows ``vertex_row``."""
+    return _A_ON_Q if vertex_row == _A_X else _B_ON_Q
+
+
+@njit(cache=True)
+def _clip_half_plane(work, source, target, count, start_x, start_y, end_x, end_y, tolerance):
+    """Keep the part of a convex polygon left of the line start→end (Sutherland–Hodgman).
+
+    The polygon is ``work[source]``, ``work[source + 1]`` (x and y rows, ``count`` vertices);
+    row ``_on_q_row(source)`` marks the edges (vertex i → i + 1) that lie on a line of
+    Q. Points on the line are kept; a crossing point is inserted only where an edge crosses
+    the line strictly. A point leaving the half-plane starts an edge on the clipping line (a
+    line of Q); every other output edge continues the input edge it came from.
+
+    Returns
+    -------
+    written : int
+        Vertices written to rows ``target``; -1 when nothing was cut (the polygon lies left
+        of the line, ``target`` untouched), 0 when nothing is left.
+    near : bool
+        Some vertex lies within ``tolerance`` of the line (a degenerate pair).
+    """
+    direction_x = end_x - start_x
+    direction_y = end_y - start_y
+    near_limit = tolerance * tolerance * (direction_x * direction_x + direction_y * direction_y)
+    lowest = np.inf
+    highest = -np.inf
+    near = False
+    for index in range(count):
+        value = direction_x * (work[source + 1, index] - start_y) - direction_y * (work[source, index] - start_x)
+        work[_DISTANCE, index] = value
+        lowest = min(lowest, value)
+        highest = max(highest, value)
+        near |= value * value <= near_limit
+    if lowest >= 0.0:
+        return -1, near
+    if highest <= 0.0:
+        return 0, near
+    # branch-free: every slot is written, the count advances only for kept points
+    source_on_q = _on_q_row(source)
+    target_on_q = _on_q_row(target)
+    written = 0
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        current_distance = work[_DISTANCE, index]
+        following_distance = work[_DISTANCE, following]
+        work[target, written] = work[source, index]
+        work[target + 1, written] = work[source + 1, index]
+        work[target_on_q, written] = work[source_on_q, index]
+        written += current_distance >= 0.0
+        crosses = ((current_distance > 0.0) & (following_distance < 0.0)) | (
+            (current_distance < 0.0) & (following_distance > 0.0))
+        fraction = current_distance / (current_distance - following_distance) if crosses else 0.0
+        work[target, written] = work[source, index] + fraction * (work[source, following] - work[source, index])
+        work[target + 1, written] = work[source + 1, index] + fraction * (
+            work[source + 1, following] - work[source + 1, index])
+        work[target_on_q, written] = 1.0 if current_distance > 0.0 else work[source_on_q, index]
+        written += crosses
+    return written, near
+
+
+@njit(cache=True)
+def _vertex_near_lines(work, point_x, point_y, outline, count, tolerance):
+    """True when a point lies within ``tolerance`` of the line of an outline edge."""
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        line_x = work[outline, following] - work[outline, index]
+        line_y = work[outline + 1, following] - work[outline + 1, index]
+        value = line_x * (point_y - work[outline + 1, index]) - line_y * (point_x - work[outline, index])
+        if value * value <= tolerance * tolerance * (line_x * line_x + line_y * line_y):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _edge_on_outline(work, start_x, start_y, end_x, end_y, outline, outline_length, count, tolerance):
+    """True when the edge start→end lies on an edge line of ``outline``, same direction.
+
+    Both end points within ``tolerance`` of the line of an outline edge that runs the same
+    way (positive dot product); ``outline_length`` holds the outline's edge lengths.
+    """
+    edge_x = end_x - start_x
+    edge_y = end_y - start_y
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        line_x = work[outline, following] - work[outline, index]
+        line_y = work[outline + 1, following] - work[outline + 1, index]
+        if edge_x * line_x + edge_y * line_y <= 0.0:
+            continue
+        length = work[outline_length, index]
+        if abs(line_x * (start_y - work[outline + 1, index]) - line_y * (start_x - work[outline, index])) / length > tolerance:
+            continue
+        if abs(line_x * (end_y - work[outline + 1, index]) - line_y * (end_x - work[outline, index])) / length <= tolerance:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _distance_to_outline(work, point_x, point_y, outline, count):
+    """Distance of a point to the nearest edge segment of ``outline``."""
+    nearest = np.inf
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        segment_x = work[outline, following] - work[outline, index]
+        segment_y = work[outline + 1, following] - work[outline + 1, index]
+        offset_x = point_x - work[outline, index]
+        offset_y = point_y - work[outline + 1, index]
+        fraction = (offset_x * segment_x + offset_y * segment_y) / (segment_x * segment_x + segment_y * segment_y)
+        fraction = min(max(fraction, 0.0), 1.0)
+        nearest = min(nearest, math.hypot(offset_x - fraction * segment_x, offset_y - fraction * segment_y))
+    return nearest
+
+
+@njit(cache=True)
+def _polygon_centroid(work, outline, count):
+    """Area centroid of a polygon, relative to its first vertex and shifted back."""
+    origin_x = work[outline, 0]
+    origin_y = work[outline + 1, 0]
+    twice_area = 0.0
+    sum_x = 0.0
+    sum_y = 0.0
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        ax = work[outline, index] - origin_x
+        ay = work[outline + 1, index] - origin_y
+        bx = work[outline, following] - origin_x
+        by = work[outline + 1, following] - origin_y
+        cross = ax * by - bx * ay
+        twice_area += cross
+        sum_x += (ax + bx) * cross
+        sum_y += (ay + by) * cross
+    return origin_x + sum_x / (3.0 * twice_area), origin_y + sum_y / (3.0 * twice_area)
+
+
+@njit(cache=True)
+def _merged_mean(work, candidates, tolerance):
+    """Mean of the clusters of candidate points ``work[_CANDIDATE_X/_Y][:candidates]``.
+
+    A candidate within ``tolerance`` of an earlier cluster's first point joins that cluster;
+    each cluster counts once, at its mean. Returns (x, y, number of clusters).
+    """
+    clusters = 0
+    for index in range(candidates):
+        home = -1
+        for cluster in range(clusters):
+            first = int(work[_CLUSTER_FIRST, cluster])
+            if math.hypot(work[_CANDIDATE_X, index] - work[_CANDIDATE_X, first], work[_CANDIDATE_Y, index] - work[_CANDIDATE_Y, first]) <= tolerance:
+                home = cluster
+                break
+        if home < 0:
+            home = clusters
+            work[_CLUSTER_FIRST, home] = index
+            work[_CLUSTER_X, home] = 0.0
+            work[_CLUSTER_Y, home] = 0.0
+            work[_CLUSTER_SIZE, home] = 0.0
+            clusters += 1
+        work[_CLUSTER_X, home] += work[_CANDIDATE_X, index]
+        work[_CLUSTER_Y, home] += work[_CANDIDATE_Y, index]
+        work[_CLUSTER_SIZE, home] += 1.0
+    mean_x = 0.0
+    mean_y = 0.0
+    for cluster in range(clusters):
+        mean_x += work[_CLUSTER_X, cluster] / work[_CLUSTER_SIZE, cluster]
+        mean_y += work[_CLUSTER_Y, cluster] / work[_CLUSTER_SIZE, cluster]
+    if clusters > 0:
+        mean_x /= clusters
+        mean_y /= clusters
+    return mean_x, mean_y, clusters
+
+
+@njit(cache=True)
+def _mean_intersection_point(work, vertices, count, n, m, tolerance):
+    """Mean of the outline intersection points, merged as in the plain overlap.
+
+    Candidates: vertices of O (rows ``vertices``) within ``tolerance`` of both outlines and
+    not between two coincident edges, vertices of P on ∂Q and of Q on ∂P. A candidate
+    within ``tolerance`` of an earlier cluster's first point joins that cluster; each
+    cluster counts once, at its mean. Returns (x, y, number of points).
+    """
+    candidates = 0
+    for index in range(count):
+        previous = index - 1 if index > 0 else count - 1
+        if work[_ON_BOTH, index] > 0.0 and work[_ON_BOTH, previous] > 0.0:
+            continue
+        if (_distance_to_outline(work, work[vertices, index], work[vertices + 1, index], _P_X, n) <= tolerance
+                and _distance_to_outline(work, work[vertices, index], work[vertices + 1, index], _Q_X, m) <= tolerance):
+            work[_CANDIDATE_X, candidates] = work[vertices, index]
+            work[_CANDIDATE_Y, candidates] = work[vertices + 1, index]
+            candidates += 1
+    for index in range(n):
+        if _distance_to_outline(work, work[_P_X, index], work[_P_Y, index], _Q_X, m) <= tolerance:
+            work[_CANDIDATE_X, candidates] = work[_P_X, index]
+            work[_CANDIDATE_Y, candidates] = work[_P_Y, index]
+            candidates += 1
+    for index in range(m):
+        if _distance_to_outline(work, work[_Q_X, index], work[_Q_Y, index], _P_X, n) <= tolerance:
+            work[_CANDIDATE_X, candidates] = work[_Q_X, index]
+            work[_CANDIDATE_Y, candidates] = work[_Q_Y, index]
+            candidates += 1
+    return _merged_mean(work, candidates, tolerance)
+
+
+@njit(cache=True)
+def pair_overlap(x, y, lower, upper, p, n, q, m, p_centre, p_radius, need_midpoint, work, results, row):
+    """Overlap of the convex CCW polygons P = column p (n vertices) and Q = column q (m).
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (M, n_max)
+        World vertices of M polygons, one row each (padded like ``PackedPolygons``, whose
+        arrays are the transposes) [m].
+    lower, upper : ndarray, shape (M, 2)
+        Bounding boxes of the polygons (:func:`refdem.compiled.broad_phase.bounding_boxes`).
+    p, q : int
+        Rows of P and Q.
+    n, m : int
+        Their vertex counts.
+    p_centre : ndarray, shape (2,); p_radius : float
+        A disc that contains P (:func:`bounding_discs`) [m].
+    need_midpoint : bool
+        Also compute the chord midpoint (the force point ``"chord_midpoint"``).
+    work : ndarray, shape (WORK_ROWS, >= 4 max(n, m) + 4)
+        Scratch space (:func:`work_buffer`).
+    results : ndarray, shape (B, RESULT_FIELDS); row : int
+        Written to ``results[row]``: area A [m²], centroid F (x, y), unit normal n (x, y) from P towards Q, area
+        gradient G (x, y) [m], area-rate moment K [m²] about the world origin, chord
+        midpoint (x, y) (zero unless requested and ``|G| > 1e-12 s``). All zero when the
+        polygons do not overlap.
+
+    Returns
+    -------
+    bool
+        Whether the pair is in contact (A > 1e-28 s²).
+    """
+    for field in range(RESULT_FIELDS):
+        results[row, field] = 0.0
+    p_low_x, p_low_y = lower[p, 0], lower[p, 1]
+    p_high_x, p_high_y = upper[p, 0], upper[p, 1]
+    q_low_x, q_low_y = lower[q, 0], lower[q, 1]
+    q_high_x, q_high_y = upper[q, 0], upper[q, 1]
+    if p_low_x > q_high_x or p_low_y > q_high_y or q_low_x > p_high_x or q_low_y > p_high_y:
+        return False
+    scale = max(max(p_high_x - p_low_x, p_high_y - p_low_y), max(q_high_x - q_low_x, q_high_y - q_low_y))
+    tolerance = LENGTH_TOLERANCE * scale
+    mantissa, exponent = math.frexp(scale)
+    grid = math.ldexp(1.0, exponent if mantissa > 0.5 else exponent - 1)  # 2^ceil(log2(scale))
+    reference_x = np.rint(0.25 * (p_low_x + p_high_x + q_low_x + q_high_x) / grid) * grid
+    reference_y = np.rint(0.25 * (p_low_y + p_high_y + q_low_y + q_high_y) / grid) * grid
+
+    for index in range(n):
+        work[_P_X, index] = x[p, index] - reference_x
+        work[_P_Y, index] = y[p, index] - reference_y
+        work[_A_X, index] = work[_P_X, index]
+        work[_A_Y, index] = work[_P_Y, index]
+        work[_A_ON_Q, index] = 0.0
+    for index in range(m):
+        work[_Q_X, index] = x[q, index] - reference_x
+        work[_Q_Y, index] = y[q, index] - reference_y
+
+    vertices, spare = _A_X, _B_X
+    count = n
+    degenerate = False
+    # P lies in the disc (centre, radius): a half-plane of Q that holds the whole disc with a
+    # margin leaves P unchanged (and no vertex of P near its line); one that excludes it
+    # leaves nothing
+    centre_x = p_centre[0] - reference_x
+    centre_y = p_centre[1] - reference_y
+    reach = p_radius * (1.0 + 1e-9) + tolerance
+    # start with the edge of Q that P's centre lies deepest outside of: it cuts P down to a
+    # small cap, so that the other edges clip few vertices (the order only changes rounding)
+    first = 0
+    deepest = np.inf
+    for index in range(m):
+        following = index + 1 if index + 1 < m else 0
+        line_x = work[_Q_X, following] - work[_Q_X, index]
+        line_y = work[_Q_Y, following] - work[_Q_Y, index]
+        side = line_x * (centre_y - work[_Q_Y, index]) - line_y * (centre_x - work[_Q_X, index])
+        depth = side / math.sqrt(line_x * line_x + line_y * line_y) if side < 0.0 else 0.0
+        if depth < deepest:
+            deepest = depth
+            first = index
+    for step in range(m):
+        index = first + step if first + step < m else first + step - m
+        following = index + 1 if index + 1 < m else 0
+        start_x, start_y = work[_Q_X, index], work[_Q_Y, index]
+        end_x, end_y = work[_Q_X, following], work[_Q_Y, following]
+        line_x = end_x - start_x
+        line_y = end_y - start_y
+        side = line_x * (centre_y - start_y) - line_y * (centre_x - start_x)
+        if side * side > reach * reach * (line_x * line_x + line_y * line_y):
+            if side > 0.0:
+                continue
+            return False
+        written, near = _clip_half_plane(work, vertices, spare, count, start_x, start_y, end_x, end_y, tolerance)
+        degenerate = degenerate or near
+        if written >= 0:
+            vertices, spare = spare, vertices
+            count = written
+        if count < 3:
+            return False
+
+    origin_x = work[vertices, 0]
+    origin_y = work[vertices + 1, 0]
+    twice_area = 0.0
+    sum_x = 0.0
+    sum_y = 0.0
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        ax = work[vertices, index] - origin_x
+        ay = work[vertices + 1, index] - origin_y
+        bx = work[vertices, following] - origin_x
+        by = work[vertices + 1, following] - origin_y
+        cross = ax * by - bx * ay
+        twice_area += cross
+        sum_x += (ax + bx) * cross
+        sum_y += (ay + by) * cross
+    area = 0.5 * twice_area
+    if area <= TOUCHING_AREA_TOLERANCE * scale * scale:
+        return False
+
+    edge_on_q = _on_q_row(vertices)
+    if not degenerate:
+        # a vertex of Q inside P (an overlap vertex between two edges on ∂Q) within tolerance
+        # of a line of P: with the near-line test of the clipping, this finds every edge of
+        # the overlap that lies on both outlines (see the module docstring)
+        for index in range(count):
+            previous = index - 1 if index > 0 else count - 1
+            if (work[edge_on_q, index] > 0.0 and work[edge_on_q, previous] > 0.0
+                    and _vertex_near_lines(work, work[vertices, index], work[vertices + 1, index], _P_X, n, tolerance)):
+                degenerate = True
+                break
+    if degenerate:
+        _classify_edges(work, vertices, count, n, m, tolerance)
+    else:
+        # generic pair: every overlap edge lies on exactly one outline, known from the clipping
+        for index in range(count):
+            work[_ON_BOTH, index] = 0.0
+    edge_sum_x = 0.0
+    edge_sum_y = 0.0
+    moment = 0.0
+    for index in range(count):
+        if work[_ON_BOTH, index] > 0.0:
+            continue
+        following = index + 1 if index + 1 < count else 0
+        start_x, start_y = work[vertices, index], work[vertices + 1, index]
+        end_x, end_y = work[vertices, following], work[vertices + 1, following]
+        sign = 1.0 if work[edge_on_q, index] > 0.0 else -1.0
+        edge_x = end_x - start_x
+        edge_y = end_y - start_y
+        edge_sum_x += sign * edge_x
+        edge_sum_y += sign * edge_y
+        moment -= sign * (0.5 * (start_x + end_x) * edge_x + 0.5 * (start_y + end_y) * edge_y)
+    gradient_x = 0.5 * edge_sum_y
+    gradient_y = -0.5 * edge_sum_x
+    moment *= 0.5
+    chord_length = math.hypot(gradient_x, gradient_y)
+
+    if chord_length > tolerance:
+        normal_x = -gradient_x / chord_length
+        normal_y = -gradient_y / chord_length
+    else:
+        q_centre_x, q_centre_y = _polygon_centroid(work, _Q_X, m)
+        p_centre_x, p_centre_y = _polygon_centroid(work, _P_X, n)
+        line_x = q_centre_x - p_centre_x
+        line_y = q_centre_y - p_centre_y
+        centre_distance = math.hypot(line_x, line_y)
+        normal_x = line_x / centre_distance if centre_distance > tolerance else 0.0
+        normal_y = line_y / centre_distance if centre_distance > tolerance else 0.0
+
+    results[row, 0] = area
+    results[row, 1] = origin_x + sum_x / (6.0 * area) + reference_x
+    results[row, 2] = origin_y + sum_y / (6.0 * area) + reference_y
+    results[row, 3] = normal_x
+    results[row, 4] = normal_y
+    results[row, 5] = gradient_x
+    results[row, 6] = gradient_y
+    results[row, 7] = moment + (reference_x * gradient_y - reference_y * gradient_x)
+    if need_midpoint and chord_length > tolerance:
+        if degenerate:
+            mean_x, mean_y, points = _mean_intersection_point(work, vertices, count, n, m, tolerance)
+        else:
+            mean_x, mean_y, points = _mean_crossing_point(work, vertices, count, tolerance)
+        if points > 0:
+            shift = (moment - (mean_x * gradient_y - mean_y * gradient_x)) / chord_length
+            results[row, 8] = mean_x + shift * gradient_y / chord_length + reference_x
+            results[row, 9] = mean_y - shift * gradient_x / chord_length + reference_y
+    return True
+
+
+@njit(cache=True)
+def _classify_edges(work, vertices, count, n, m, tolerance):
+    """Degenerate pairs: which overlap edges lie on ∂P, on ∂Q, on both (geometric test).
+
+    Overwrites the clipping's edge marks (row ``_on_q_row(vertices)``) with
+    "on ∂Q" and writes ``work[_ON_BOTH]``; an edge on both outlines drops out of the sums.
+    """
+    for index in range(n):
+        following = index + 1 if index + 1 < n else 0
+        work[_P_LENGTH, index] = math.hypot(work[_P_X, following] - work[_P_X, index], work[_P_Y, following] - work[_P_Y, index])
+    for index in range(m):
+        following = index + 1 if index + 1 < m else 0
+        work[_Q_LENGTH, index] = math.hypot(work[_Q_X, following] - work[_Q_X, index], work[_Q_Y, following] - work[_Q_Y, index])
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        start_x, start_y = work[vertices, index], work[vertices + 1, index]
+        end_x, end_y = work[vertices, following], work[vertices + 1, following]
+        on_p = _edge_on_outline(work, start_x, start_y, end_x, end_y, _P_X, _P_LENGTH, n, tolerance)
+        on_q = _edge_on_outline(work, start_x, start_y, end_x, end_y, _Q_X, _Q_LENGTH, m, tolerance)
+        work[_ON_BOTH, index] = 1.0 if on_p == on_q else 0.0
+        work[_on_q_row(vertices), index] = 1.0 if on_q else 0.0
+
+
+@njit(cache=True)
+def _mean_crossing_point(work, vertices, count, tolerance):
+    """Generic pairs: mean of the overlap vertices where ∂P and ∂Q cross (merged).
+
+    A crossing is a vertex whose incoming and outgoing edges lie on different outlines.
+    Crossings within ``tolerance`` of an earlier one's first point join it (as in the plain
+    overlap). Returns (x, y, number of points).
+    """
+    candidates = 0
+    for index in range(count):
+        previous = index - 1 if index > 0 else count - 1
+        if work[_on_q_row(vertices), index] != work[_on_q_row(vertices), previous]:
+            work[_CANDIDATE_X, candidates] = work[vertices, index]
+            work[_CANDIDATE_Y, candidates] = work[vertices + 1, index]
+            candidates += 1
+    return _merged_mean(work, candidates, tolerance)
+
+
+@njit(cache=True)
+def overlap_pairs(x, y, count, first, second, need_midpoint):
+    """Overlaps of the pairs (first[b], second[b]) of packed polygons, shape (B, RESULT_FIELDS).
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (M, n_max)
+        World vertices of M polygons, one row each (``PackedPolygons.x.T``).
+    count : ndarray of int64, shape (M,)
+    first, second : ndarray of int64, shape (B,)
+        P and Q of every pair.
+    need_midpoint : bool
+
+    Returns
+    -------
+    ndarray, shape (B, RESULT_FIELDS)
+        Rows as written by :func:`pair_overlap`.
+    """
+    results = np.zeros((len(first), RESULT_FIELDS))
+    work = np.zeros((WORK_ROWS, 4 * x.shape[1] + 4))
+    centre, radius = bounding_discs(x, y, count)
+    lower, upper = bounding_boxes(x, y, count)
+    for row in range(len(first)):
+        p = first[row]
+        pair_overlap(x, y, lower, upper, p, count[p], second[row], count[second[row]], centre[p], radius[p],
+                     need_midpoint, work, results, row)
+    return results
+
+
+@njit(cache=True)
+def bounding_discs(x, y, count):
+    """Discs that contain the polygons (rows of x, y): vertex means (M, 2) and radii (M,) [m]."""
+    monomers = len(count)
+    centre = np.zeros((monomers, 2))
+    radius = np.zeros(monomers)
+    for monomer in range(monomers):
+        for index in range(count[monomer]):
+            centre[monomer, 0] += x[monomer, index]
+            centre[monomer, 1] += y[monomer, index]
+        centre[monomer, 0] /= count[monomer]
+        centre[monomer, 1] /= count[monomer]
+        for index in range(count[monomer]):
+            radius[monomer] = max(radius[monomer], math.hypot(x[monomer, index] - centre[monomer, 0],
+                                                              y[monomer, index] - centre[monomer, 1]))
+    return centre, radius

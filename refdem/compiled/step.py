@@ -1,0 +1,338 @@
+"""One time step of the compiled engine: the step of :mod:`refdem.simulation`, in one call.
+
+``advance`` runs the whole step of ``docs/model.md#time-integration`` inside compiled code:
+Gear predictor, kinematic walls, world monomers, broad phase, overlaps, the contact law,
+accelerations, Gear corrector, energy-ledger powers and the pressure servo (paper eqs. 4–5).
+The Python side (:mod:`refdem.compiled.engine`) only packs the state into arrays and back,
+so the rest of the program sees the same :class:`~refdem.state.State` whatever engine ran.
+
+Switches (``switches``, bool array): 0 contact effects listed, 1 ``normal_damping``,
+2 ``friction``, 3 exact area rate, 4 chord-midpoint force point, 5 monomer characteristic
+length, 6 contact memory kept, 7 gravity, 8 pressure servo. A term whose switch is off is
+never evaluated.
+
+Parameters (``parameters``, float array): 0 Y [N/m], 1 gamma, 2 mu, 3 k_t [N/m], 4 eta_t,
+5 dt [s], 6 damping cap (NaN for none), 7 unused, 8 gravity x, 9 gravity y [m/s²],
+10 servo mass M [kg], 11 ``max_overlap_fraction``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from refdem.compiled import law
+from refdem.compiled.broad_phase import bounding_boxes, candidate_pairs
+from refdem.compiled.overlap import RESULT_FIELDS, WORK_ROWS, bounding_discs, pair_overlap
+
+#: ``advance`` status codes.
+STATUS_OK, STATUS_NOT_FINITE, STATUS_RUNAWAY_OVERLAP = 0, 1, 2
+
+
+@njit(cache=True)
+def world_vertices(frame_x, frame_y, monomer_body, position, angle):
+    """World vertices ``X_b + R(phi_b) v`` of all monomers, each (M, n_max) [m].
+
+    ``frame_x``, ``frame_y`` (M, n_max) are the body-frame vertices, one monomer per row, so
+    that the overlap kernel reads each polygon from contiguous memory.
+    """
+    monomers, rows = frame_x.shape
+    x = np.empty((monomers, rows))
+    y = np.empty((monomers, rows))
+    for monomer in range(monomers):
+        body = monomer_body[monomer]
+        cosine = np.cos(angle[body])
+        sine = np.sin(angle[body])
+        for row in range(rows):
+            x[monomer, row] = position[body, 0] + cosine * frame_x[monomer, row] - sine * frame_y[monomer, row]
+            y[monomer, row] = position[body, 1] + sine * frame_x[monomer, row] + cosine * frame_y[monomer, row]
+    return x, y
+
+
+@njit(cache=True)
+def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_spring, memory_area,
+             frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
+             mass, is_free, is_wall, parameters, switches):
+    """Contact forces at a (predicted) state.
+
+    Returns
+    -------
+    body_force : ndarray, shape (B, 2); body_torque : ndarray, shape (B,)
+    first, second : ndarray of int64, shape (C,)
+        Contacts (monomer pairs with positive overlap), sorted.
+    overlap : ndarray, shape (C, RESULT_FIELDS)
+        Rows of :func:`refdem.compiled.overlap.pair_overlap`.
+    point : ndarray, shape (C, 2)
+        Force points.
+    elastic, damping, tangential, spring : ndarray, shape (C,)
+        Force terms and updated springs (see :func:`refdem.compiled.law.contact_forces`).
+    worst_ratio : float
+        Largest overlap area relative to the smaller monomer of its pair.
+    worst : int
+        Its contact (-1 without contacts).
+    """
+    bodies = len(mass)
+    body_force = np.zeros((bodies, 2))
+    body_torque = np.zeros(bodies)
+    empty = np.zeros(0)
+    if not switches[0]:
+        return (body_force, body_torque, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                np.zeros((0, RESULT_FIELDS)), np.zeros((0, 2)), empty, empty, empty, empty, 0.0, -1)
+    need_midpoint = switches[4]
+    x, y = world_vertices(frame_x, frame_y, monomer_body, position, angle)
+    lower, upper = bounding_boxes(x, y, vertex_count)
+    candidate_first, candidate_second = candidate_pairs(lower, upper, monomer_body, is_free)
+    rows = np.zeros((len(candidate_first), RESULT_FIELDS))
+    touching = np.zeros(len(candidate_first), dtype=np.bool_)
+    work = np.zeros((WORK_ROWS, 4 * frame_x.shape[1] + 4))
+    centre, radius = bounding_discs(x, y, vertex_count)
+    for pair in range(len(candidate_first)):
+        p = candidate_first[pair]
+        q = candidate_second[pair]
+        touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p],
+                                      radius[p], need_midpoint, work, rows, pair)
+    chosen = np.flatnonzero(touching)
+    contacts = len(chosen)
+    first = candidate_first[chosen]
+    second = candidate_second[chosen]
+    overlap = rows[chosen]
+    body_p = monomer_body[first]
+    body_q = monomer_body[second]
+    point = np.empty((contacts, 2))
+    reference_p = np.empty((contacts, 2))
+    reference_q = np.empty((contacts, 2))
+    for index in range(contacts):
+        offset = 8 if need_midpoint else 1
+        point[index, 0] = overlap[index, offset]
+        point[index, 1] = overlap[index, offset + 1]
+        for side in range(2):
+            monomer = first[index] if side == 0 else second[index]
+            body = body_p[index] if side == 0 else body_q[index]
+            reference = reference_p if side == 0 else reference_q
+            if switches[5]:
+                cosine = np.cos(angle[body])
+                sine = np.sin(angle[body])
+                reference[index, 0] = (position[body, 0] + cosine * monomer_centroid[monomer, 0]
+                                       - sine * monomer_centroid[monomer, 1])
+                reference[index, 1] = (position[body, 1] + sine * monomer_centroid[monomer, 0]
+                                       + cosine * monomer_centroid[monomer, 1])
+            else:
+                reference[index, 0] = position[body, 0]
+                reference[index, 1] = position[body, 1]
+
+    spring = np.zeros(contacts)
+    previous_area = np.zeros(contacts)
+    if switches[6]:
+        monomers = len(monomer_body)
+        cursor = 0
+        for index in range(contacts):
+            key = first[index] * monomers + second[index]
+            while cursor < len(memory_keys) and memory_keys[cursor] < key:
+                cursor += 1
+            if cursor < len(memory_keys) and memory_keys[cursor] == key:
+                spring[index] = memory_spring[cursor]
+                previous_area[index] = memory_area[cursor]
+
+    elastic, damping, tangential, spring = law.contact_forces(
+        body_p, body_q, overlap[:, 0], overlap[:, 3:5], overlap[:, 5:7], overlap[:, 7], point,
+        reference_p, reference_q, spring, previous_area, position, velocity, angular_velocity, mass, is_wall,
+        parameters, switches[1:4], body_force, body_torque,
+    )
+    worst_ratio = 0.0
+    worst = -1
+    for index in range(contacts):
+        ratio = overlap[index, 0] / min(monomer_area[first[index]], monomer_area[second[index]])
+        if ratio > worst_ratio:
+            worst_ratio = ratio
+            worst = index
+    return (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
+            worst_ratio, worst)
+
+
+@njit(cache=True)
+def _all_finite(position, angle, velocity, angular_velocity):
+    for body in range(len(angle)):
+        if not (np.isfinite(position[body, 0]) and np.isfinite(position[body, 1]) and np.isfinite(angle[body])
+                and np.isfinite(velocity[body, 0]) and np.isfinite(velocity[body, 1])
+                and np.isfinite(angular_velocity[body])):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _body_contact_count(first, second, monomer_body, is_free):
+    """Distinct pairs of free bodies in contact (monomers of a body are consecutive)."""
+    marker = np.full(len(is_free), -1, dtype=np.int64)
+    count = 0
+    for index in range(len(first)):
+        body_p = monomer_body[first[index]]
+        body_q = monomer_body[second[index]]
+        if is_free[body_p] and is_free[body_q] and marker[body_q] != body_p:
+            marker[body_q] = body_p
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
+            servo_speed, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
+            monomer_offsets, mass, inertia, is_free, is_wall, free, driven, pascal, corrector, servo_body,
+            servo_pressure, servo_direction, servo_gap_bodies, parameters, switches):
+    """One time step from the state at step k to step k + 1.
+
+    Parameters
+    ----------
+    position, velocity : ndarray, shape (B, 2); angle, angular_velocity : ndarray, shape (B,)
+    nordsieck : ndarray, shape (values, F, 3)
+        Scaled Nordsieck vectors of the free bodies (x, y, angle).
+    memory_keys, memory_spring, memory_area : ndarray, shape (K,)
+        Contact memory of the previous step (keys ``first * M + second``, sorted).
+    servo_speed : ndarray, shape (S,)
+    frame_x, frame_y : ndarray, shape (M, n_max)
+        Body-frame monomer vertices, one monomer per row; ``vertex_count`` (M,), ``monomer_body`` (M,),
+        ``monomer_centroid`` (M, 2), ``monomer_area`` (M,), ``monomer_offsets`` (B + 1,).
+    mass, inertia : ndarray, shape (B,); is_free, is_wall : bool (B,)
+    free, driven : ndarray of int64
+    pascal : ndarray, shape (values, values); corrector : ndarray, shape (values,)
+    servo_body : int64 (S,); servo_pressure : (S,); servo_direction : (S, 2);
+    servo_gap_bodies : int64 (S, 2)
+    parameters, switches : see the module docstring.
+
+    Returns
+    -------
+    tuple
+        status, new position, angle, velocity, angular_velocity, nordsieck, memory keys,
+        springs, areas, servo speed, body force, contact count, body-contact count, the four
+        ledger powers [W], the worst overlap ratio and the monomers of that contact.
+    """
+    dt = parameters[5]
+    values = nordsieck.shape[0]
+    free_count = len(free)
+    predicted = np.zeros_like(nordsieck)
+    for row in range(values):
+        for column in range(row, values):
+            factor = pascal[row, column]
+            if factor != 0.0:
+                for body in range(free_count):
+                    for axis in range(3):
+                        predicted[row, body, axis] += factor * nordsieck[column, body, axis]
+    position = position.copy()
+    angle = angle.copy()
+    velocity = velocity.copy()
+    angular_velocity = angular_velocity.copy()
+    for index in range(free_count):
+        body = free[index]
+        position[body, 0] = predicted[0, index, 0]
+        position[body, 1] = predicted[0, index, 1]
+        angle[body] = predicted[0, index, 2]
+        velocity[body, 0] = predicted[1, index, 0] / dt
+        velocity[body, 1] = predicted[1, index, 1] / dt
+        angular_velocity[body] = predicted[1, index, 2] / dt
+    for body in driven:
+        position[body, 0] += velocity[body, 0] * dt
+        position[body, 1] += velocity[body, 1] * dt
+        angle[body] += angular_velocity[body] * dt
+    if switches[8]:
+        for index in range(len(servo_body)):
+            velocity[servo_body[index], 0] = servo_speed[index] * servo_direction[index, 0]
+            velocity[servo_body[index], 1] = servo_speed[index] * servo_direction[index, 1]
+    power = np.zeros(4)
+    no_keys = np.zeros(0, dtype=np.int64)
+    if not _all_finite(position, angle, velocity, angular_velocity):
+        return (STATUS_NOT_FINITE, position, angle, velocity, angular_velocity, predicted, no_keys, np.zeros(0),
+                np.zeros(0), servo_speed, np.zeros((len(mass), 2)), 0, 0, power, 0.0, -1, -1)
+
+    (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
+     worst_ratio, worst) = evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_spring,
+                                    memory_area, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid,
+                                    monomer_area, mass, is_free, is_wall, parameters, switches)
+    worst_first = first[worst] if worst >= 0 else -1
+    worst_second = second[worst] if worst >= 0 else -1
+    if worst_ratio > parameters[11]:
+        return (STATUS_RUNAWAY_OVERLAP, position, angle, velocity, angular_velocity, predicted, no_keys,
+                np.zeros(0), np.zeros(0), servo_speed, body_force, len(first), 0, power, worst_ratio, worst_first,
+                worst_second)
+
+    half_step_squared = 0.5 * dt * dt
+    corrected = predicted.copy()
+    for index in range(free_count):
+        body = free[index]
+        acceleration_x = body_force[body, 0] / mass[body]
+        acceleration_y = body_force[body, 1] / mass[body]
+        if switches[7]:
+            acceleration_x += parameters[8]
+            acceleration_y += parameters[9]
+        accelerations = (acceleration_x, acceleration_y, body_torque[body] / inertia[body])
+        for axis in range(3):
+            delta = accelerations[axis] * half_step_squared - predicted[2, index, axis]
+            for row in range(values):
+                corrected[row, index, axis] = predicted[row, index, axis] + corrector[row] * delta
+        position[body, 0] = corrected[0, index, 0]
+        position[body, 1] = corrected[0, index, 1]
+        angle[body] = corrected[0, index, 2]
+        velocity[body, 0] = corrected[1, index, 0] / dt
+        velocity[body, 1] = corrected[1, index, 1] / dt
+        angular_velocity[body] = corrected[1, index, 2] / dt
+
+    monomer_body_p = monomer_body[first]
+    monomer_body_q = monomer_body[second]
+    for index in range(len(first)):
+        p, q = monomer_body_p[index], monomer_body_q[index]
+        normal_x, normal_y = overlap[index, 3], overlap[index, 4]
+        difference_x = (velocity[q, 0] - angular_velocity[q] * (point[index, 1] - position[q, 1])
+                        - (velocity[p, 0] - angular_velocity[p] * (point[index, 1] - position[p, 1])))
+        difference_y = (velocity[q, 1] + angular_velocity[q] * (point[index, 0] - position[q, 0])
+                        - (velocity[p, 1] + angular_velocity[p] * (point[index, 0] - position[p, 0])))
+        normal_velocity = normal_x * difference_x + normal_y * difference_y
+        power[0] += elastic[index] * normal_velocity
+        power[1] += damping[index] * normal_velocity
+        power[2] += tangential[index] * (-normal_y * difference_x + normal_x * difference_y)
+    for body in range(len(mass)):
+        if not is_free[body]:
+            power[3] += (body_force[body, 0] * velocity[body, 0] + body_force[body, 1] * velocity[body, 1]
+                         + body_torque[body] * angular_velocity[body])
+
+    new_servo_speed = servo_speed.copy()
+    if switches[8]:
+        for index in range(len(servo_body)):
+            axis_x = -servo_direction[index, 1]
+            axis_y = servo_direction[index, 0]
+            extents = np.empty((2, 2))
+            for side in range(2):
+                body = servo_gap_bodies[index, side]
+                cosine = np.cos(angle[body])
+                sine = np.sin(angle[body])
+                lowest = np.inf
+                highest = -np.inf
+                for monomer in range(monomer_offsets[body], monomer_offsets[body + 1]):
+                    for row in range(vertex_count[monomer]):
+                        world_x = position[body, 0] + cosine * frame_x[monomer, row] - sine * frame_y[monomer, row]
+                        world_y = position[body, 1] + sine * frame_x[monomer, row] + cosine * frame_y[monomer, row]
+                        projection = world_x * axis_x + world_y * axis_y
+                        lowest = min(lowest, projection)
+                        highest = max(highest, projection)
+                extents[side, 0] = lowest
+                extents[side, 1] = highest
+            if extents[0, 0] < extents[1, 0]:
+                gap = extents[1, 0] - extents[0, 1]
+            else:
+                gap = extents[0, 0] - extents[1, 1]
+            body = servo_body[index]
+            load = body_force[body, 0] * servo_direction[index, 0] + body_force[body, 1] * servo_direction[index, 1]
+            new_servo_speed[index] = dt / parameters[10] * (servo_pressure[index] * max(gap, 0.0) + load)
+        for index in range(len(servo_body)):
+            body = servo_body[index]
+            position[body, 0] += new_servo_speed[index] * dt * servo_direction[index, 0]
+            position[body, 1] += new_servo_speed[index] * dt * servo_direction[index, 1]
+            velocity[body, 0] = new_servo_speed[index] * servo_direction[index, 0]
+            velocity[body, 1] = new_servo_speed[index] * servo_direction[index, 1]
+
+    keys = no_keys
+    areas = np.zeros(0)
+    if switches[6]:
+        keys = first * len(monomer_body) + second
+        areas = overlap[:, 0].copy()
+    status = STATUS_OK if _all_finite(position, angle, velocity, angular_velocity) else STATUS_NOT_FINITE
+    return (status, position, angle, velocity, angular_velocity, corrected, keys, spring, areas, new_servo_speed,
+            body_force, len(first), _body_contact_count(first, second, monomer_body, is_free), power, worst_ratio,
+            worst_first, worst_second)

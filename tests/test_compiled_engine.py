@@ -1,0 +1,196 @@
+"""The compiled engine against the plain overlap and the vectorised engine.
+
+Three implementations of one law: the compiled overlap kernel (the plain overlap's algorithm
+with a fast path for generic pairs) must agree with :func:`refdem.geometry.overlap` pair by
+pair to the overlap conventions' bound (1e-12 of the pair scale, see ``test_clip.Tolerance``),
+and the compiled engine with the vectorised engine step by step: the same contact pairs in
+the same order, the same forces at the same state, the same trajectory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import random_convex_polygon
+from test_clip import CATALOGUE, RELATIVE, TRANSFORMS, tolerance_for, transformed_catalogue
+from test_engines_agree import BOX_WIDTH, pile
+from refdem.biaxial import BiaxialCell, cell_scene
+from refdem.clip import PackedPolygons
+from refdem.compiled.overlap import overlap_pairs
+from refdem.geometry import overlap, polygon_centroid
+from refdem.scene import Scene
+from refdem.simulation import Simulation
+
+
+def compiled_rows(polygons_p, polygons_q) -> np.ndarray:
+    """Compiled overlaps of the pairs (P_b, Q_b), rows as in ``pair_overlap``."""
+    packed = PackedPolygons.from_polygons(list(polygons_p) + list(polygons_q))
+    count = len(polygons_p)
+    return overlap_pairs(np.ascontiguousarray(packed.x.T), np.ascontiguousarray(packed.y.T), packed.count,
+                         np.arange(count), np.arange(count, 2 * count), True)
+
+
+def assert_row_agrees_with_plain(row: np.ndarray, polygon_p, polygon_q, label="") -> None:
+    plain = overlap(polygon_p, polygon_q)
+    bound = tolerance_for(polygon_p, polygon_q, plain.area_gradient)
+    assert abs(row[0] - plain.area) <= bound.area(), label
+    assert np.abs(row[1:3] - plain.centroid).max() <= bound.coordinate(plain.centroid), label
+    assert np.abs(row[5:7] - plain.area_gradient).max() <= bound.length(), label
+    assert abs(row[7] - plain.area_rate_moment) <= bound.moment(), label
+    if plain.chord_length > RELATIVE * bound.scale:
+        assert np.abs(row[3:5] - plain.normal).max() <= bound.direction(), label
+    else:
+        centre_distance = float(np.hypot(*(polygon_centroid(polygon_q) - polygon_centroid(polygon_p))))
+        assert np.abs(row[3:5] - plain.normal).max() <= 1e-15 + bound.coordinate(plain.centroid) / max(
+            centre_distance, bound.scale), label
+    assert np.abs(row[8:10] - plain.chord_midpoint).max() <= bound.midpoint(plain.chord_midpoint), label
+
+
+@pytest.mark.parametrize("transform", list(TRANSFORMS))
+def test_hard_cases_agree_with_the_plain_overlap(transform):
+    names, polygons_p, polygons_q, counts = transformed_catalogue(*TRANSFORMS[transform])
+    rows = compiled_rows(polygons_p, polygons_q)
+    assert np.all(np.isfinite(rows))
+    for index, name in enumerate(names):
+        assert_row_agrees_with_plain(rows[index], polygons_p[index], polygons_q[index], name)
+        assert (rows[index, 0] > 0.0) == (counts[index] is not None), name
+
+
+def test_hard_cases_cover_the_catalogue():
+    assert {"identical dodecagons", "hexagram (six crossings)", "tiny overlap 1e-20", "Q inside P",
+            "shared edge (touching)", "vertex on an edge, inside", "collinear overlapping edges"} <= set(CATALOGUE)
+
+
+def test_identical_and_concentric_polygons_have_zero_normal_and_swap_antisymmetrically():
+    polygon_p, polygon_q, _ = CATALOGUE["identical dodecagons"]
+    polygon_r, polygon_s, _ = CATALOGUE["generic dodecagons"]
+    rows = compiled_rows([polygon_p, polygon_r, polygon_s], [polygon_q, polygon_s, polygon_r])
+    np.testing.assert_array_equal(rows[0, 3:7], 0.0)
+    np.testing.assert_allclose(rows[1, 5:7], -rows[2, 5:7], rtol=0, atol=1e-15)
+
+
+@st.composite
+def scaled_pairs(draw):
+    """Two convex polygons of size 1e-4…1e2 m (six decades), centres up to ±1e4 m away from
+    the origin, Q within about one size of P."""
+    seed = draw(st.integers(0, 2**32 - 1))
+    generator = np.random.default_rng(seed)
+    size = 10.0 ** draw(st.floats(-4.0, 2.0))
+    centre = generator.uniform(-1e4, 1e4, 2) * draw(st.sampled_from([0.0, 1e-4, 1.0]))
+    polygons = []
+    for polygon_size, polygon_centre in ((size, centre),
+                                         (size * generator.uniform(0.25, 4.0),
+                                          centre + generator.uniform(-0.8, 0.8, 2) * size)):
+        polygon = random_convex_polygon(generator, draw(st.integers(3, 16)), polygon_size, polygon_centre)
+        while len(polygon) < 3:
+            polygon = random_convex_polygon(generator, 8, polygon_size, polygon_centre)
+        polygons.append(polygon)
+    return polygons
+
+
+@settings(max_examples=300, deadline=None)
+@given(scaled_pairs())
+def test_random_pairs_over_six_decades_agree_with_the_plain_overlap(pair):
+    polygon_p, polygon_q = pair
+    rows = compiled_rows([polygon_p, polygon_q], [polygon_q, polygon_p])
+    assert_row_agrees_with_plain(rows[0], polygon_p, polygon_q)
+    assert_row_agrees_with_plain(rows[1], polygon_q, polygon_p)
+
+
+def assert_same_forces_at_the_same_state(reference: Simulation, compiled: Simulation) -> None:
+    """Both engines evaluate the reference's state: same pairs in the same order, same forces."""
+    compiled.state = reference.state
+    expected, actual = reference.contact_evaluation(), compiled.contact_evaluation()
+    np.testing.assert_array_equal(actual.contacts.first, expected.contacts.first)
+    np.testing.assert_array_equal(actual.contacts.second, expected.contacts.second)
+    # 1e-12 of the largest body force: the two overlap kernels differ by rounding, which a
+    # shallow overlap of depth d on a grain of size s amplifies by s/d in the area (d/s >~ 1e-3)
+    for name in ("body_force", "body_torque"):
+        scale = np.abs(getattr(expected, name)).max()
+        assert np.abs(getattr(actual, name) - getattr(expected, name)).max() <= 1e-12 * scale, name
+
+
+def body_radius(simulation: Simulation) -> np.ndarray:
+    """Largest distance of a vertex from its body's centre of mass, (B,) [m]."""
+    model = simulation.model
+    frame = model.body_frame
+    radius = np.zeros(model.body_count)
+    np.maximum.at(radius, model.monomer_body, np.hypot(frame.x, frame.y).max(axis=0))
+    return radius
+
+
+def run_side_by_side(scene: Scene, steps: int, chunk: int, length_scale: float):
+    """Run both engines; at every chunk compare trajectories and the forces both compute at
+    the vectorised engine's state. Returns the contacts seen.
+
+    Every material point must agree to 1e-12 of ``length_scale``: the centres directly, the
+    orientation through the rim displacement |Δφ|·R of each body (R its largest vertex
+    distance).
+    """
+    reference, compiled = Simulation(scene), Simulation(scene, engine="compiled")
+    radius = body_radius(reference)
+    contacts_seen = 0
+    for _ in range(steps // chunk):
+        reference.run(steps=chunk)
+        compiled.run(steps=chunk)
+        assert compiled.state.contact_count == reference.state.contact_count
+        if reference.state.memory is not None:
+            np.testing.assert_array_equal(compiled.state.memory.keys, reference.state.memory.keys)
+        assert np.abs(compiled.state.position - reference.state.position).max() <= 1e-12 * length_scale
+        assert (np.abs(compiled.state.angle - reference.state.angle) * radius).max() <= 1e-12 * length_scale
+        contacts_seen += reference.state.contact_count
+    saved = compiled.state
+    assert_same_forces_at_the_same_state(reference, compiled)
+    compiled.state = saved
+    return contacts_seen
+
+
+def test_fifty_grain_pile_with_friction_agrees_over_1000_steps():
+    assert run_side_by_side(Scene.from_dict(pile()), 1000, 50, BOX_WIDTH) > 20
+
+
+@pytest.mark.parametrize("phase", ["preparation", "compression"])
+def test_biaxial_cell_with_every_effect_agrees_over_2000_steps(phase):
+    cell = BiaxialCell(particles=100)
+    scene = cell_scene(cell, phase)
+    assert scene.effects == {"gravity", "normal_elastic", "normal_damping", "friction", "walls", "pressure_servo"}
+    assert run_side_by_side(scene, 2000, 100, 0.1) > 100
+
+
+def test_constricted_cluster_packing_agrees():
+    cell = BiaxialCell(particles=100, constriction=0.3, monomers=4)
+    assert run_side_by_side(cell_scene(cell, "preparation"), 1000, 100, 0.1) > 50
+
+
+@pytest.mark.parametrize("options", [
+    {"force_point": "chord_midpoint"}, {"area_rate": "backward"}, {"characteristic_length": "monomer"},
+    {"damping_cap": 4.0}, {"tangential_damping": 2.0}, {"gear_values": 5}, {"gear_values": 6},
+])
+def test_every_scene_option_agrees(options):
+    data = pile(20)
+    data["particle_grids"][0]["origin"] = [0.01, 0.0075]
+    data["parameters"].update(options)
+    assert run_side_by_side(Scene.from_dict(data), 400, 50, BOX_WIDTH) > 0
+
+
+def test_unlisted_contact_effects_cost_nothing():
+    data = pile(10)
+    data["effects"] = ["gravity", "walls"]
+    simulation = Simulation(Scene.from_dict(data), engine="compiled")
+    simulation.run(steps=50)
+    assert simulation.state.contact_count == 0 and simulation.state.memory is None
+    switches = dict(zip(("contacts", "normal_damping", "friction"), simulation._compiled.switches[:3]))
+    assert switches == {"contacts": False, "normal_damping": False, "friction": False}
+
+
+def test_runs_are_bit_identical_run_to_run():
+    scene = cell_scene(BiaxialCell(particles=60), "preparation")
+    first, second = Simulation(scene, engine="compiled"), Simulation(scene, engine="compiled")
+    first.run(steps=300)
+    second.run(steps=300)
+    np.testing.assert_array_equal(first.state.position, second.state.position)
+    np.testing.assert_array_equal(first.state.nordsieck, second.state.nordsieck)
+    np.testing.assert_array_equal(first.state.memory.spring, second.state.memory.spring)

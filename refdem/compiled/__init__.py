@@ -1,0 +1,8 @@
+"""The compiled engine (numba): the same model as the plain and vectorised engines.
+
+:mod:`~refdem.compiled.overlap` the one-pair overlap, :mod:`~refdem.compiled.broad_phase`
+the cell-list candidate pairs, :mod:`~refdem.compiled.law` the contact law of
+:mod:`refdem.contact` compiled and applied, :mod:`~refdem.compiled.step` the whole step, and
+:mod:`~refdem.compiled.engine` the Python side used by :class:`refdem.simulation.Simulation`
+with ``engine="compiled"``.
+"""

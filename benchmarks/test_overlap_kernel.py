@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 import shapely
 
-from refdem.clip import PackedPolygons, overlap_packed
+from refdem.overlap_batch import overlap_packed
+from refdem.packed_polygons import PackedPolygons
 from refdem.geometry import overlap_unchecked
 
 PAIR_COUNT = 3000

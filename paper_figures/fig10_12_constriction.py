@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
 
 CONSTRICTIONS = (0.0, 0.15, 0.20, 0.30)
 FIGURE_OF_ELONGATION = {1.0: 10, 1.4: 11, 1.8: 12}

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from paper_figures.biaxial_runs import base_cell, config_settings, final_simulation, run_variants, variant
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, final_simulation, run_variants, variant
 from refdem.render import Snapshot, draw_snapshot, snapshot, write_snapshot_png
 
 PANEL_COUNT = 1

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
 
 ELONGATIONS = (1.0, 1.4, 1.8)
 PANEL_COUNT = 2

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
 
 PANEL_COUNT = 2
 

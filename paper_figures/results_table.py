@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from paper_figures import fig5_cell, fig7_elongation, fig9_composite, fig10_12_constriction, fig_y_quarter
-from paper_figures.biaxial_runs import base_cell, config_settings, load_curve, run_variants, strength, variant
+from refdem.paper_figures import fig5_cell, fig7_elongation, fig9_composite, fig10_12_constriction, fig_y_quarter
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, load_curve, run_variants, strength, variant
 from refdem.io import atomic_write_text
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from paper_figures import (
+from refdem.paper_figures import (
     fig1_overlap,
     fig3_characteristic_length,
     fig4_shapes,

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from paper_figures.biaxial_runs import load_curve, plot_curves, run_dir, strength, write_png
+from refdem.paper_figures.biaxial_runs import load_curve, plot_curves, run_dir, strength, write_png
 from refdem.biaxial import BiaxialCell
 from refdem.io import atomic_write_text
 

@@ -4,8 +4,33 @@ Reproduces Matuttis, Nawa, Krengel, "Stress-Strain diagrams for non-convex parti
 ``README.md`` for the quick start and ``docs/`` for the scene format and the verification.
 """
 
-from refdem.scene import Scene, SceneError
-from refdem.simulation import Simulation, SimulationError
+import sys
+from importlib.machinery import PathFinder
+from pathlib import Path
+
+
+class _SourceTreeFinder:
+    """Finds ``refdem.verification`` and ``refdem.paper_figures`` in a source checkout.
+
+    There the two folders sit beside ``refdem/`` (the repository root on sys.path); installed,
+    they are inside the package (pyproject.toml, ``package-dir``) and the ordinary finders,
+    which come first, find them there. This finder only answers for those two names.
+    """
+
+    root = Path(__file__).resolve().parent.parent
+    names = {"refdem.verification", "refdem.paper_figures"}
+
+    @classmethod
+    def find_spec(cls, fullname, path=None, target=None):
+        if fullname not in cls.names or not (cls.root / "pyproject.toml").is_file():
+            return None
+        return PathFinder.find_spec(fullname, [str(cls.root)])
+
+
+sys.meta_path.append(_SourceTreeFinder)
+
+from refdem.scene import Scene, SceneError  # noqa: E402
+from refdem.simulation import Simulation, SimulationError  # noqa: E402
 
 __all__ = ["Scene", "SceneError", "Simulation", "SimulationError"]
 __version__ = "0.1.0"

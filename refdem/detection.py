@@ -3,7 +3,7 @@
 Two independent implementations give the same :class:`Contacts`:
 
 - :func:`detect_vectorized`: sort-and-sweep broad phase and the batched overlap kernel
-  (:mod:`refdem.clip`), all pairs at once.
+  (:mod:`refdem.overlap_batch`), all pairs at once.
 - :func:`detect_plain`: the brute-force oracle of the broad phase and the readable one-pair
   overlap (:func:`refdem.geometry.overlap_unchecked`) in a Python loop.
 
@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from refdem.broadphase import bounding_boxes, brute_force_pairs, sweep_and_prune
-from refdem.clip import PackedPolygons, overlap_packed
+from refdem.overlap_batch import overlap_packed
+from refdem.packed_polygons import PackedPolygons
 from refdem.geometry import overlap_unchecked
 
 KERNEL_BLOCK = 1024

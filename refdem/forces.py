@@ -77,7 +77,7 @@ def contact_forces(model, contacts: Contacts, state_arrays, world_centroid, spri
     world_centroid : ndarray, shape (M, 2)
         World monomer centroids (for ``characteristic_length = "monomer"``).
     spring, previous_area : ndarray, shape (C,), or None
-        Contact memory (see :mod:`refdem.history`); None when the scene does not need it.
+        Contact memory (see :mod:`refdem.contact_memory`); None when the scene does not need it.
 
     Returns
     -------

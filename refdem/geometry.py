@@ -5,13 +5,13 @@ Conventions
 Polygons are ``(n, 2)`` float64 arrays of vertices, counter-clockwise (CCW) for a positive
 signed area, not closed (the first vertex is not repeated at the end). The overlap of two
 convex polygons follows SPEC §3 ("overlap polygon, area gradient"), paper Fig. 1, and the
-overlap conventions shared with the vectorised kernel ``refdem.clip`` (summarised in
+overlap conventions shared with the vectorised kernel ``refdem.overlap_batch`` (summarised in
 :class:`Overlap`), which computes the same quantities independently and must agree with
 this one to 1e-12 of the pair's scale.
 
 This module is the readable oracle: Sutherland–Hodgman clipping of P by the half-planes of
 Q, then a walk over the edges of the overlap polygon O attributing each edge to ∂P, ∂Q or
-both. It never imports ``refdem.clip`` at module level (``clip`` imports this module).
+both. It never imports ``refdem.overlap_batch`` at module level (that module imports this one).
 """
 
 from __future__ import annotations
@@ -628,7 +628,7 @@ def overlap(polygon_p, polygon_q) -> Overlap:
 
 
 def overlap_many(polygons_p, polygons_q):
-    """Overlaps of many pairs at once: forwards to :func:`refdem.clip.overlap_many`.
+    """Overlaps of many pairs at once: forwards to :func:`refdem.overlap_batch.overlap_many`.
 
     Parameters
     ----------
@@ -638,9 +638,9 @@ def overlap_many(polygons_p, polygons_q):
 
     Returns
     -------
-    refdem.clip.OverlapBatch
-        Batched fields with the pair index b as the leading axis (see ``refdem.clip``).
+    refdem.overlap_batch.OverlapBatch
+        Batched fields with the pair index b as the leading axis (see ``refdem.overlap_batch``).
     """
-    from refdem import clip
+    from refdem import overlap_batch
 
-    return clip.overlap_many(polygons_p, polygons_q)
+    return overlap_batch.overlap_many(polygons_p, polygons_q)

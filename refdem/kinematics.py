@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from refdem.clip import PackedPolygons
+from refdem.packed_polygons import PackedPolygons
 
 
 def world_polygons(body_frame: PackedPolygons, monomer_body, position, angle) -> PackedPolygons:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from refdem.bodies import monomer_table
-from refdem.clip import PackedPolygons
+from refdem.packed_polygons import PackedPolygons
 from refdem.integrate import GearIntegrator
 from refdem.scene import Scene, SceneError
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from refdem.detection import Contacts, detect_plain, detect_vectorized
 from refdem.forces import ContactResult, contact_forces, contact_powers
-from refdem.history import ContactMemory, pair_keys
+from refdem.contact_memory import ContactMemory, pair_keys
 from refdem.kinematics import world_points, world_polygons
 from refdem.model import Model, build_model
 from refdem.scene import Scene

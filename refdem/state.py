@@ -6,7 +6,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from refdem.history import ContactMemory
+from refdem.contact_memory import ContactMemory
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_figures.biaxial_runs import QUICK_CELL, load_curve, run_dir, strength, variant
-from refdem.figures_cli import FIGURE_MODULES, run_figures
+from refdem.paper_figures.biaxial_runs import QUICK_CELL, load_curve, run_dir, strength, variant
+from refdem.cli.figures import FIGURE_MODULES, run_figures
 from refdem.render import SnapshotRecorder, contact_force_magnitude, snapshot, write_animation, write_snapshot_png
 from refdem.runner import run_with_output
 from refdem.scene import Scene

@@ -2,13 +2,12 @@
 
 (a) the stored data agree with its recipe (make_overlaps.py) and with theory;
 (b) the plain kernel ``refdem.geometry.overlap`` and the vectorised kernel
-    ``refdem.clip.overlap_many`` reproduce every case within the tolerances documented in
+    ``refdem.overlap_batch.overlap_many`` reproduce every case within the tolerances documented in
     verification/reference/README.md ("How to compare").
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 import random
 from fractions import Fraction
@@ -18,7 +17,9 @@ import numpy as np
 import pytest
 import shapely
 
-from verification.reference import make_overlaps
+from refdem.geometry import overlap
+from refdem.overlap_batch import overlap_many
+from refdem.verification.reference import make_overlaps
 
 REFERENCE = json.loads(make_overlaps.OUTPUT_PATH.read_text(encoding="utf-8"))
 CASES = REFERENCE["cases"]
@@ -209,19 +210,6 @@ def test_script_reproduces_the_file_byte_for_byte():
 # (b) the float64 kernels against the reference
 
 
-def _kernel(module_name, attribute, owner):
-    """The kernel function, or skip while the module is not written yet."""
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as error:
-        if error.name != module_name:
-            raise
-        pytest.skip(f"{module_name} does not exist yet ({owner} is writing it)")
-    if not hasattr(module, attribute):
-        pytest.skip(f"{module_name}.{attribute} does not exist yet ({owner} is writing it)")
-    return getattr(module, attribute)
-
-
 def _polygon_centroid(vertices):
     polygon = np.asarray(vertices) - vertices[0]
     following = np.roll(polygon, -1, axis=0)
@@ -310,7 +298,6 @@ FIELDS = ("area", "centroid", "area_gradient", "area_rate_moment", "chord_length
 
 @pytest.mark.parametrize("case_id", CASE_IDS)
 def test_plain_overlap_matches_reference(case_id):
-    overlap = _kernel("refdem.geometry", "overlap", "engineer A")
     case = CASES_BY_ID[case_id]
     result = overlap(np.asarray(case["P"]), np.asarray(case["Q"]))
     _assert_matches_reference(case, {name: getattr(result, name) for name in FIELDS})
@@ -318,7 +305,6 @@ def test_plain_overlap_matches_reference(case_id):
 
 @pytest.fixture(scope="module")
 def vectorised_batch():
-    overlap_many = _kernel("refdem.clip", "overlap_many", "engineer B")
     return overlap_many([np.asarray(case["P"]) for case in CASES],
                         [np.asarray(case["Q"]) for case in CASES])
 

@@ -4,8 +4,8 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from paper_figures import fig1_overlap, fig3_characteristic_length, fig6_size_distribution
-from paper_figures.shape_figures import SHAPE_FIGURES, write_shape_figures
+from refdem.paper_figures import fig1_overlap, fig3_characteristic_length, fig6_size_distribution
+from refdem.paper_figures.shape_figures import SHAPE_FIGURES, write_shape_figures
 from refdem.shapes import BASE_RADIUS
 
 

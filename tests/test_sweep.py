@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from paper_figures.biaxial_runs import is_finished, run_dir, run_variants
+from refdem.paper_figures.biaxial_runs import is_finished, run_dir, run_variants
 from refdem.biaxial import BiaxialCell
 from refdem.cli import main
-from refdem.figures_cli import load_sweep
+from refdem.cli.figures import load_sweep
 
 TINY = dict(particles=16, max_strain=0.005, lid_speed=0.05, dt_fraction=0.1, output_every=100,
             min_settle_time=0.02, max_settle_time=0.05, settle_speed=1.0e-2)

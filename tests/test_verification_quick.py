@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pytest
 
-from verification.suite import CHECKS, run_check
+from refdem.verification.suite import CHECKS, run_check
 
 _CACHE: dict[str, list] = {}
 

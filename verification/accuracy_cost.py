@@ -21,9 +21,9 @@ from pathlib import Path
 
 
 from refdem.simulation import Simulation, SimulationError
-from verification import core
-from verification.collisions import APPROACH_SPEED, measure, reference_contact_time, worst_restitution_error
-from verification.oscillator import contact_time_quadrature, disc_wall_elastic
+from refdem.verification import core
+from refdem.verification.collisions import APPROACH_SPEED, measure, reference_contact_time, worst_restitution_error
+from refdem.verification.oscillator import contact_time_quadrature, disc_wall_elastic
 
 FRACTIONS = (1 / 5, 1 / 10, 1 / 20, 1 / 50, 1 / 100, 1 / 200)
 GEAR_VALUES = (3, 4, 5, 6)

@@ -18,8 +18,8 @@ from typing import NamedTuple
 import numpy as np
 
 from refdem.simulation import Simulation
-from verification import core
-from verification.oscillator import collide_rk4, contact_time_quadrature, square_collision_force, square_elastic
+from refdem.verification import core
+from refdem.verification.oscillator import collide_rk4, contact_time_quadrature, square_collision_force, square_elastic
 
 CONFIGURATIONS = ("fixed", "free")
 APPROACH_SPEED = 0.1

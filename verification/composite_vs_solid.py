@@ -28,7 +28,7 @@ import numpy as np
 
 from refdem import shapes
 from refdem.simulation import Simulation
-from verification import core
+from refdem.verification import core
 
 HALF_AXES = (0.0066, 0.0045)
 """a, b [m]: elongation ≈ 1.47 (the paper's ε = 1.4 class with r = 0.0055)."""

@@ -2,7 +2,7 @@
 
 The engine's duration (first to last step in contact, both ends refined to the zero of the
 penetration) is compared with the exact contact time of the model's own law
-``F = Y a δ/(a - δ)`` (mpmath quadrature, :mod:`verification.oscillator`), for Gear 3..6
+``F = Y a δ/(a - δ)`` (mpmath quadrature, :mod:`refdem.verification.oscillator`), for Gear 3..6
 and several dt/T; the order of convergence is fitted. The model's exact time differs from the
 paper's ``π sqrt(m/Y)`` by the law's O(δ/a) hardening (l = a - δ), checked against first-order
 perturbation theory.
@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 import time
 
-from verification import core
-from verification.collisions import APPROACH_SPEED, CONFIGURATIONS, measure, reference_contact_time, setup
+from refdem.verification import core
+from refdem.verification.collisions import APPROACH_SPEED, CONFIGURATIONS, measure, reference_contact_time, setup
 
 GEAR_VALUES = (3, 4, 5, 6)
 FRACTIONS = {"quick": (1 / 10, 1 / 20, 1 / 50, 1 / 100), "full": (1 / 5, 1 / 10, 1 / 20, 1 / 50, 1 / 100, 1 / 200)}

@@ -22,8 +22,8 @@ from dataclasses import replace
 import numpy as np
 
 from refdem.simulation import Simulation
-from verification import core
-from verification.collisions import ONSET_PHASES, collision_scene, kinetic_energy, measure, setup
+from refdem.verification import core
+from refdem.verification.collisions import ONSET_PHASES, collision_scene, kinetic_energy, measure, setup
 
 FRACTIONS = {"quick": (1 / 20, 1 / 50, 1 / 100, 1 / 200), "full": (1 / 10, 1 / 20, 1 / 50, 1 / 100, 1 / 200, 1 / 400)}
 FIT_BELOW = 1 / 40

@@ -21,7 +21,7 @@ from dataclasses import replace
 import numpy as np
 
 from refdem.simulation import Simulation
-from verification import core
+from refdem.verification import core
 
 FRICTION = 0.6
 GRAVITY = 9.81

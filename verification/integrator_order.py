@@ -17,9 +17,9 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-from verification import core
-from verification.collisions import worst_restitution_error
-from verification.contact_time import GEAR_VALUES, convergence_table, fitted_orders
+from refdem.verification import core
+from refdem.verification.collisions import worst_restitution_error
+from refdem.verification.contact_time import GEAR_VALUES, convergence_table, fitted_orders
 
 RESTITUTION_FRACTIONS = {"quick": (1 / 50, 1 / 100, 1 / 200), "full": (1 / 50, 1 / 100, 1 / 200, 1 / 400)}
 DAMPING = 0.3

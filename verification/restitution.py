@@ -17,10 +17,10 @@ import math
 import time
 from dataclasses import replace
 
-from verification import core
-from verification.collisions import (APPROACH_SPEED, CONFIGURATIONS, ONSET_PHASES, measure, reference_restitution,
+from refdem.verification import core
+from refdem.verification.collisions import (APPROACH_SPEED, CONFIGURATIONS, ONSET_PHASES, measure, reference_restitution,
                                      setup)
-from verification.oscillator import collide_rk4, restitution_formula, restitution_without_cutoff
+from refdem.verification.oscillator import collide_rk4, restitution_formula, restitution_without_cutoff
 
 DAMPINGS = {"quick": (0.3,), "full": (0.1, 0.3, 0.6)}
 FRACTIONS = {"quick": (1 / 20, 1 / 50, 1 / 100, 1 / 200, 1 / 400),

@@ -33,7 +33,7 @@ import numpy as np
 from math import erf
 
 from refdem.simulation import Simulation
-from verification import core
+from refdem.verification import core
 
 CHAIN_LENGTH = {"quick": 100, "full": 140}
 PRECOMPRESSIONS = {"quick": (1e-3,), "full": (2.5e-4, 1e-3, 4e-3)}

@@ -2,7 +2,7 @@
 
 ``run_suite("quick", out_dir)`` is the CI variant (a few minutes); ``"full"`` is the committed
 report (``docs/verification``), which also runs the accuracy-cost study
-(:mod:`verification.accuracy_cost`).
+(:mod:`refdem.verification.accuracy_cost`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import time
 import traceback
 from pathlib import Path
 
-from verification import core
+from refdem.verification import core
 
 CHECKS = (
     "contact_time",
@@ -34,9 +34,9 @@ def run_check(name: str, mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) 
     """Run one check module; an exception becomes a failed result naming it."""
     start = time.perf_counter()
     try:
-        module = importlib.import_module(f"verification.{name}")
+        module = importlib.import_module(f"refdem.verification.{name}")
     except ModuleNotFoundError as error:
-        if error.name != f"verification.{name}":
+        if error.name != f"refdem.verification.{name}":
             raise
         return [core.make_result(f"{name}.missing", float("nan"), 0.0, 0.0, "check module not written", "abs",
                                  {"error": str(error)})]
@@ -79,7 +79,7 @@ def run_suite(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE, checks=CHEC
             progress(f"{name}: {len(check_results) - failed}/{len(check_results)} passed in {timings[name]:.1f} s")
     accuracy_summary = None
     if mode == "full":
-        from verification import accuracy_cost
+        from refdem.verification import accuracy_cost
 
         accuracy_start = time.perf_counter()
         accuracy_summary = accuracy_cost.run_study(out_dir, engine)

@@ -2,7 +2,7 @@
 
 Each case is a pair of convex counter-clockwise polygons P and Q given as float64 vertices.
 For every case this script computes, independently of ``refdem.geometry`` and
-``refdem.clip``, the quantities of refdem's overlap conventions (documented field by field in
+``refdem.overlap_batch``, the quantities of refdem's overlap conventions (documented field by field in
 ``README.md`` beside this file; SPEC §3):
 
 * the overlap polygon O = P ∩ Q by Sutherland–Hodgman clipping in **exact rational

@@ -17,12 +17,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from refdem.biaxial_cli import add_biaxial_arguments, cell_from_table, run_biaxial
+from refdem.cli.biaxial import add_biaxial_arguments, cell_from_table, run_biaxial
 from refdem.scene import Scene, SceneError, read_toml
 
 
 def _command_shapes(arguments) -> int:
-    from paper_figures.shape_figures import write_shape_figures
+    from refdem.paper_figures.shape_figures import write_shape_figures
 
     for path in write_shape_figures(Path(arguments.out)):
         print(path)
@@ -88,10 +88,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _add_other_commands(commands) -> None:
     """verify / accuracy / figures / sweep register themselves from their own modules."""
-    from refdem import figures_cli, verify_cli
+    from refdem.cli import figures, verify
 
-    verify_cli.register(commands)
-    figures_cli.register(commands)
+    verify.register(commands)
+    figures.register(commands)
 
 
 def _positive_int(text: str) -> int:

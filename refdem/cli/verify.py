@@ -1,7 +1,7 @@
 """``refdem verify`` and ``refdem accuracy``: the verification suites on the command line.
 
 ``refdem verify [--quick|--full] [--out DIR] [--engine E]`` runs the checks of
-:mod:`verification.suite` and writes ``report.md``, ``results.json`` and PNGs (exit code 1 if
+:mod:`refdem.verification.suite` and writes ``report.md``, ``results.json`` and PNGs (exit code 1 if
 any check fails). ``refdem accuracy [--out DIR]`` runs the accuracy-cost study alone.
 Registered by :mod:`refdem.cli` through :func:`register`.
 """
@@ -35,7 +35,7 @@ def register(commands) -> None:
 
 
 def command_verify(arguments) -> int:
-    from verification.suite import run_suite
+    from refdem.verification.suite import run_suite
 
     start = time.perf_counter()
     results = run_suite(arguments.mode, Path(arguments.out), engine=arguments.engine,
@@ -50,7 +50,7 @@ def command_verify(arguments) -> int:
 
 
 def command_accuracy(arguments) -> int:
-    from verification.accuracy_cost import run_study
+    from refdem.verification.accuracy_cost import run_study
 
     summary = run_study(Path(arguments.out), engine=arguments.engine)
     print(f"[accuracy] {summary}; wrote {Path(arguments.out) / 'accuracy_cost.md'}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""Tests of the vectorised overlap kernel ``refdem.clip`` against the plain kernel
+"""Tests of the vectorised overlap kernel ``refdem.overlap_batch`` against the plain kernel
 ``refdem.geometry.overlap``, the exact rational oracle ``tests/exact_clip.py`` and shapely.
 
 Tolerances follow the shared overlap conventions: the two kernels agree to 1e-12 relative to
@@ -16,8 +16,9 @@ import pytest
 import shapely
 
 from exact_clip import exact_overlap
-from refdem import clip as clip_module
-from refdem.clip import OverlapBatch, PackedPolygons, overlap_many, overlap_packed
+from refdem import overlap_batch
+from refdem.overlap_batch import OverlapBatch, overlap_many, overlap_packed
+from refdem.packed_polygons import PackedPolygons
 from refdem.geometry import overlap, pair_scale, polygon_centroid
 
 RELATIVE = 1e-12  # the conventions' agreement bound, × s for lengths, × s² for areas
@@ -517,8 +518,8 @@ def test_batch_of_shallow_and_deep_overlaps_agrees_with_plain():
         polygons_q.append(shape_q + (touching - depth * touching) * direction)
     packed_p = PackedPolygons.from_polygons(polygons_p)
     packed_q = PackedPolygons.from_polygons(polygons_q)
-    chains = clip_module._front_chains(packed_p, packed_q, clip_module._frame(packed_p, packed_q))
-    assert clip_module._short_width(np.maximum(chains.p_length, chains.q_length)) is not None
+    chains = overlap_batch._front_chains(packed_p, packed_q, overlap_batch._frame(packed_p, packed_q))
+    assert overlap_batch._short_width(np.maximum(chains.p_length, chains.q_length)) is not None
     batch = overlap_many(polygons_p, polygons_q)
     # Overlapping support slabs do not always mean overlapping polygons: ~160 of 360 touch.
     assert np.count_nonzero(batch.area) > 120

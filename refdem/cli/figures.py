@@ -28,12 +28,12 @@ from pathlib import Path
 from refdem.biaxial import BiaxialCell
 
 FIGURE_MODULES = {
-    "fig5": "paper_figures.fig5_cell",
-    "fig7": "paper_figures.fig7_elongation",
-    "fig9": "paper_figures.fig9_composite",
-    "fig10_12": "paper_figures.fig10_12_constriction",
-    "y_quarter": "paper_figures.fig_y_quarter",
-    "results": "paper_figures.results_table",
+    "fig5": "refdem.paper_figures.fig5_cell",
+    "fig7": "refdem.paper_figures.fig7_elongation",
+    "fig9": "refdem.paper_figures.fig9_composite",
+    "fig10_12": "refdem.paper_figures.fig10_12_constriction",
+    "y_quarter": "refdem.paper_figures.fig_y_quarter",
+    "results": "refdem.paper_figures.results_table",
 }
 """Figure name (``--only``) -> module with ``compute(config)``, ``plot(data, ax)``, ``write(config)``."""
 
@@ -60,7 +60,7 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     ``seeds`` (default: the base cell's seed) are the seeds of the results table; the
     figures show the base cell's seed.
     """
-    from paper_figures.biaxial_runs import base_cell, run_variants
+    from refdem.paper_figures.biaxial_runs import base_cell, run_variants
 
     unknown = [name for name in names if name not in FIGURE_MODULES]
     if unknown:
@@ -120,8 +120,8 @@ def _command_figures(arguments) -> int:
 
 
 def _command_sweep(arguments) -> int:
-    from paper_figures import sweep_report
-    from paper_figures.biaxial_runs import run_variants
+    from refdem.paper_figures import sweep_report
+    from refdem.paper_figures.biaxial_runs import run_variants
 
     cells = load_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")

@@ -11,13 +11,13 @@ import pytest
 
 from refdem.broadphase import bounding_boxes, sweep_and_prune
 
-BASE_RADIUS = 0.0055  # m, SPEC §2
+BASE_RADIUS = 0.0055  # m, docs/model.md#particle-shapes
 PACKING_FRACTION = 0.85  # area fraction of a dense assembly of slightly overlapping soft polygons
 WALL_THICKNESS = 10 * BASE_RADIUS
 
 
 def dense_packing_boxes(particle_count, seed=0):
-    """Boxes of random dodecagons (SPEC §2, ε = 1) on a jittered square grid, plus four walls.
+    """Boxes of random dodecagons (docs/model.md#particle-shapes, ε = 1) on a jittered square grid, plus four walls.
 
     Returns ``lower`` (M + 4, 2), ``upper`` (M + 4, 2) and ``owner`` (M + 4,), one body per
     dodecagon and one per wall (floor, lid, left, right, spanning the cell and overlapping at
@@ -28,7 +28,7 @@ def dense_packing_boxes(particle_count, seed=0):
     half_axis_b = BASE_RADIUS * (1 + 0.5 * (rng.uniform(size=particle_count) - 0.5))
     orientation = rng.uniform(0, 2 * np.pi, particle_count)
     columns = int(np.ceil(np.sqrt(particle_count)))
-    spacing = np.sqrt(3 * BASE_RADIUS**2 / PACKING_FRACTION)  # dodecagon area 3ab, SPEC §2
+    spacing = np.sqrt(3 * BASE_RADIUS**2 / PACKING_FRACTION)  # dodecagon area 3ab, docs/model.md#particle-shapes
     cell = np.arange(particle_count)
     centre = spacing * (np.stack((cell % columns, cell // columns), axis=1) + 0.5)
     centre += rng.uniform(-0.05, 0.05, centre.shape) * BASE_RADIUS

@@ -4,7 +4,7 @@ Run with ``python -m pytest benchmarks/test_overlap_kernel.py --benchmark-enable
 default test run neither collects ``benchmarks/`` nor enables benchmarks), or for a quick
 figure ``python benchmarks/test_overlap_kernel.py``, which prints µs per pair of both paths.
 
-Pairs follow the paper's size distribution (eqs. 6–7, SPEC §2): dodecagons inscribed in
+Pairs follow the paper's size distribution (eqs. 6–7, docs/model.md#particle-shapes): dodecagons inscribed in
 ellipses with half axes a = r(1 + 0.5(u − 0.5))√ε, b = r(1 + 0.5(u' − 0.5))/√ε, r = 0.0055 m,
 ε ∈ {1.0, 1.4, 1.8}, random orientations; Q is placed along a random direction from P at the
 distance (found by bisection, shapely as the area oracle) where the overlap is a random

@@ -157,7 +157,7 @@ class Curve:
     """The compression record of one run; arrays of shape (K,) over the K samples.
 
     ``aligned_strain`` is ``strain`` shifted so that the linear regime passes through the
-    origin (SPEC §5), ``stiffness`` [N/m] the slope of that regime.
+    origin (docs/model.md#biaxial-compression), ``stiffness`` [N/m] the slope of that regime.
     """
 
     strain: np.ndarray

@@ -1,6 +1,6 @@
 """Paper Fig. 1: the overlap of two dodecagons, force point and contact vectors.
 
-A real contact computed by :func:`refdem.geometry.overlap` (SPEC §3): outlines of P and Q,
+A real contact computed by :func:`refdem.geometry.overlap` (docs/model.md#overlap-geometry): outlines of P and Q,
 their centres of mass C1, C2 (black ×), the overlap polygon (shaded), the force point F
 (overlap centroid, grey ×), the chord through the outline intersection points (dashed: the
 tangential direction), the contact vectors r1 = F − C1 and r2 = F − C2 and the normal n

@@ -1,7 +1,7 @@
 """Paper Fig. 3: two definitions of the contact vectors and the characteristic length.
 
-Two c-20 % clusters (SPEC §2) touch with one pair of monomers. The contact vectors run from
-a centre of mass to the force point F (the overlap centroid, SPEC §3):
+Two c-20 % clusters (docs/model.md#particle-shapes) touch with one pair of monomers. The contact vectors run from
+a centre of mass to the force point F (the overlap centroid, docs/model.md#overlap-geometry):
 left, from the centres of mass of the two contacting *monomers*
 (``characteristic_length = "monomer"``); right, from the centres of mass of the two
 *clusters* (``"cluster"``, the default). Each panel prints l = 4 |r1||r2| / (|r1| + |r2|)

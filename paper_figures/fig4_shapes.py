@@ -1,6 +1,6 @@
 """Paper Fig. 4: composite particles c-0 %, c-15 %, c-20 %, c-30 % at elongations 1.0–1.8.
 
-Rows: constriction (SPEC §2); columns: elongation. Every particle has the mean half-axes of
+Rows: constriction (docs/model.md#particle-shapes); columns: elongation. Every particle has the mean half-axes of
 eqs. 6–7 (rand_a = rand_b = 0.5): a = r √ε, b = r / √ε. Monomers are filled, the seams
 between them drawn thin, the outline of the union thick.
 """

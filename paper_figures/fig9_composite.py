@@ -1,6 +1,6 @@
 """Paper Fig. 9: solid dodecagons with Young's modulus Y and 2Y, and the same shapes as
 composites of four convex monomers (c-0 %) with the characteristic length of the cluster and
-of the monomer (SPEC §4), elongation 1.0."""
+of the monomer (docs/model.md#contact-law), elongation 1.0."""
 
 from __future__ import annotations
 

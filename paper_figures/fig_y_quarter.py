@@ -20,7 +20,8 @@ def quarter_modulus(cell):
     """``cell`` with Y/4, half the ``dt_fraction`` and at most ``QUARTER_MAX_STRAIN``.
 
     Half the fraction keeps the absolute time step of the Y runs: T = pi sqrt(m/Y) doubles at
-    Y/4, and the side-wall servo step dx = dt²/M·F (SPEC §5) grows with dt²; with dt = T/10
+    Y/4, and the side-wall servo step dx = dt²/M·F (docs/model.md#walls-and-the-pressure-servo)
+    grows with dt²; with dt = T/10
     at Y/4 it drove a wall into a c-30 % monomer (runaway overlap 0.253 > 0.25 at step 347 of
     the quick preparation).
     """

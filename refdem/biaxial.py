@@ -1,4 +1,4 @@
-"""The paper's biaxial compression test (paper §3, Fig. 5; SPEC §5).
+"""The paper's biaxial compression test (paper §3, Fig. 5; docs/model.md#biaxial-compression).
 
 A cell of particles between a fixed floor, a lid and two side walls under the constant
 pressure ``sigma3`` (servo of paper eqs. 4–5). The protocol, identical for every shape
@@ -47,7 +47,7 @@ class BiaxialCell:
     elongation : float
         Ellipse aspect ratio epsilon of paper eqs. (6–7) (1.0, 1.4, 1.8).
     constriction : float
-        Non-convexity c-X (0, 0.15, 0.20, 0.30), SPEC §2.
+        Non-convexity c-X (0, 0.15, 0.20, 0.30), docs/model.md#particle-shapes.
     monomers : int
         1 (solid dodecagon, only with constriction 0), 2 or 4 convex monomers per particle.
     characteristic_length : {"cluster", "monomer"}
@@ -316,7 +316,7 @@ def align_on_linear_regime(strain, stress, baseline=0.0, low=0.2, high=0.6):
     A straight line is fitted to the first rise of the stress above ``baseline`` from ``low``
     to ``high`` times the peak's (the contiguous run of samples from the first one above
     ``low`` to the last one before ``high`` is passed); the strain is shifted so that this line
-    passes through ``sigma1 = baseline`` at ``eps1 = 0`` (SPEC §5 with the baseline of the
+    passes through ``sigma1 = baseline`` at ``eps1 = 0`` (docs/model.md#biaxial-compression, with the baseline of the
     isotropic state: the lid stress starts at ``sigma3``, not at zero, so aligning on
     ``sigma1 = 0`` would shift every curve by ``sigma3 / stiffness``).
 
@@ -330,7 +330,7 @@ def align_on_linear_regime(strain, stress, baseline=0.0, low=0.2, high=0.6):
     -------
     shifted_strain : ndarray, shape (K,)
     stiffness : float
-        Slope of the fitted line [N/m] (SPEC §5: stiffness); NaN if the regime has fewer than
+        Slope of the fitted line [N/m] (docs/model.md#biaxial-compression: stiffness); NaN if the regime has fewer than
         two points (the curve is then only shifted to start at zero).
     """
     strain = np.asarray(strain, dtype=float)

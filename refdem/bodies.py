@@ -1,4 +1,4 @@
-"""Rigid body templates and the flattened monomer table of the engine (SPEC §1).
+"""Rigid body templates and the flattened monomer table of the engine (docs/model.md#bodies-monomers-and-clusters).
 
 A body is a rigid union of convex monomers (a *cluster* when there are several). Its
 template holds the monomers in the body frame, where the centre of mass of the union is
@@ -40,7 +40,7 @@ __all__ = [
 MONOMER_OVERLAP_TOLERANCE = 1e-9
 """Largest overlap area of two monomers of one body, relative to the smaller monomer.
 
-Monomers of one body share edges only (SPEC §1); the tolerance leaves room for the
+Monomers of one body share edges only (docs/model.md#bodies-monomers-and-clusters); the tolerance leaves room for the
 rounding of shared edges computed in floating point."""
 
 
@@ -52,7 +52,7 @@ def _read_only(array: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class BodyTemplate:
-    """Shape, mass and inertia of one rigid body in its body frame (SPEC §1).
+    """Shape, mass and inertia of one rigid body in its body frame (docs/model.md#bodies-monomers-and-clusters).
 
     Attributes
     ----------
@@ -114,7 +114,7 @@ def _check_monomers_disjoint(
 def make_body_template(
     monomers: Sequence[np.ndarray], density: float, name: str = "body"
 ) -> tuple[BodyTemplate, np.ndarray]:
-    """Build the template of a rigid body from its convex monomers (SPEC §1).
+    """Build the template of a rigid body from its convex monomers (docs/model.md#bodies-monomers-and-clusters).
 
     Exact polygon formulas: mass = density Σ A_k; centre of mass = Σ A_k c_k / Σ A_k;
     inertia = density Σ (J_k + A_k |c_k − c|²), J_k the polar second moment of monomer k
@@ -177,7 +177,7 @@ def make_body_template(
 
 @dataclass(frozen=True, eq=False)
 class MonomerTable:
-    """Monomers of many bodies as ragged arrays, the engine's layout (SPEC §1).
+    """Monomers of many bodies as ragged arrays, the engine's layout (docs/model.md#bodies-monomers-and-clusters).
 
     With B bodies, M monomers in total and V vertices in total. All arrays are read-only.
 

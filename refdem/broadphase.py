@@ -1,7 +1,7 @@
 """Broad phase: candidate monomer pairs from axis-aligned bounding boxes.
 
 The broad phase reduces the M² monomer pairs to those whose axis-aligned bounding boxes
-overlap; only these go on to the narrow phase (the exact convex overlap of SPEC §3). Two
+overlap; only these go on to the narrow phase (the exact convex overlap of docs/model.md#overlap-geometry). Two
 searches return identical results:
 
 - :func:`sweep_and_prune`, the vectorised sort-and-sweep used by the engine, and
@@ -10,7 +10,8 @@ searches return identical results:
 Conventions shared by both
 --------------------------
 - Boxes are closed: two boxes that only touch (an upper bound equal to a lower bound) overlap.
-- Monomers of one body never interact (SPEC §1), so a pair whose owners are equal is dropped.
+- Monomers of one body never interact (docs/model.md#bodies-monomers-and-clusters), so a pair
+  whose owners are equal is dropped.
 - A pair is returned once, as ``first < second`` (monomer indices), and the pairs are sorted
   lexicographically, by ``first`` and then by ``second``.
 """
@@ -236,7 +237,8 @@ def sweep_and_prune(lower, upper, owner):
         Lower-left and upper-right corners of the monomers' axis-aligned bounding boxes,
         ``upper >= lower``; boxes are closed, so touching boxes overlap.
     owner : array_like, shape (M,), int
-        Body index of each monomer; pairs of monomers of one body are not returned (SPEC §1).
+        Body index of each monomer; pairs of monomers of one body are not returned
+        (docs/model.md#bodies-monomers-and-clusters).
 
     Returns
     -------

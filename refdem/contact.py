@@ -3,7 +3,7 @@
 Every function broadcasts: the vectorised engine calls it with arrays of shape (C,) (one entry
 per contact), the plain engine with scalars, so both engines evaluate the same law.
 
-Conventions (SPEC §3, paper eqs. 1–3)
+Conventions (docs/model.md#contact-law, paper eqs. 1–3)
 -------------------------------------
 - P is the monomer of the lower-indexed body, Q the other; the unit normal ``n`` points from P
   towards Q, the tangent is ``t = (-n_y, n_x)``.
@@ -30,10 +30,10 @@ def characteristic_length(lever_p, lever_q, p_is_wall, q_is_wall):
     ----------
     lever_p, lever_q : array_like, shape (C,)
         Lengths of the contact vectors from each body's reference centre of mass (cluster or
-        monomer, SPEC option ``characteristic_length``) to the contact point [m].
+        monomer, docs/model.md#contact-law, option ``characteristic_length``) to the contact point [m].
     p_is_wall, q_is_wall : array_like of bool, shape (C,)
         A wall is an infinitely long body: ``r_wall -> inf`` gives ``l = 4 r_particle``
-        (SPEC §3), so the stiffness does not depend on where along the wall a contact sits.
+        (docs/model.md#contact-law), so the stiffness does not depend on where along the wall a contact sits.
 
     Returns
     -------
@@ -51,7 +51,7 @@ def elastic_force(youngs_modulus, area, length):
 
 
 def exact_area_rate(area_gradient, area_rate_moment, relative_translation, relative_rotation):
-    """Lag-free rate of change of the overlap area (SPEC §3, ``area_rate = "exact"``).
+    """Lag-free rate of change of the overlap area (docs/model.md#contact-law, ``area_rate = "exact"``).
 
     The relative rigid velocity field of Q with respect to P is
     ``dv(x) = U + Omega z × x``; a rigid field is divergence free, so
@@ -84,7 +84,7 @@ def exact_area_rate(area_gradient, area_rate_moment, relative_translation, relat
 
 
 def backward_area_rate(area, previous_area, dt):
-    """The book's backward difference ``(A - A_old)/dt`` (SPEC option ``area_rate = "backward"``).
+    """The book's backward difference ``(A - A_old)/dt`` (option ``area_rate = "backward"``, docs/model.md#contact-law).
 
     A contact that has just started has ``A_old = 0``. The estimate lags by half a step, which
     gives the O(dt) bias measured in the restitution check.
@@ -102,7 +102,7 @@ def damping_force(damping, mass, youngs_modulus, area_rate, length, elastic, dam
     mass : array_like, shape (C,)
         Reduced mass ``m*`` of the two bodies [kg].
     damping_cap : float or None
-        SPEC option: the book code caps ``F_diss`` at ``damping_cap * F_el`` (4.0 there);
+        Option (docs/model.md#contact-law): the book code caps ``F_diss`` at ``damping_cap * F_el`` (4.0 there);
         None applies no cap. The non-attraction cutoff is applied separately, in
         :func:`normal_force`.
     """
@@ -131,7 +131,7 @@ def friction_force(
     tangential_damping=0.0,
     mass=None,
 ):
-    """Cundall–Strack friction (paper §2, ref. [7]; SPEC §3) for one time step.
+    """Cundall–Strack friction (paper §2, ref. [7]; docs/model.md#friction) for one time step.
 
     The scalar tangential spring is incremented by the relative sliding and clipped to the
     Coulomb limit: ``xi <- clip(xi - k_t v_t dt, -mu N, mu N)``. With tangential damping

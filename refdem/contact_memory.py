@@ -2,7 +2,7 @@
 
 A contact is keyed by its monomer pair, ``key = first * M + second`` (first < second). The
 memory of a pair is created (at zero) when the pair starts touching and deleted when it stops
-(SPEC §3): :meth:`ContactMemory.recall` returns zeros for keys it has not seen, and
+(docs/model.md#friction): :meth:`ContactMemory.recall` returns zeros for keys it has not seen, and
 :meth:`ContactMemory.remember` replaces the whole table by the current contacts.
 
 The memory exists only when a scene needs it: with the effect ``friction`` (the spring) or

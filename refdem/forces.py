@@ -2,7 +2,8 @@
 
 Only the normal/tangential terms a scene lists are evaluated (effects ``normal_elastic``,
 ``normal_damping``, ``friction``); a term that is not listed is never called. Monomer forces
-of a cluster add up on its body (clusters exist only in this reduction, SPEC §1), with torques
+of a cluster add up on its body (clusters exist only in this reduction,
+docs/model.md#forces-on-bodies), with torques
 about the body's centre of mass.
 
 Energy bookkeeping: :func:`contact_powers` gives the power of each force term on all pairs,

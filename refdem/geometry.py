@@ -4,7 +4,7 @@ Conventions
 -----------
 Polygons are ``(n, 2)`` float64 arrays of vertices, counter-clockwise (CCW) for a positive
 signed area, not closed (the first vertex is not repeated at the end). The overlap of two
-convex polygons follows SPEC §3 ("overlap polygon, area gradient"), paper Fig. 1, and the
+convex polygons follows docs/model.md#overlap-geometry, paper Fig. 1, and the
 overlap conventions shared with the vectorised kernel ``refdem.overlap_batch`` (summarised in
 :class:`Overlap`), which computes the same quantities independently and must agree with
 this one to 1e-12 of the pair's scale.
@@ -127,7 +127,7 @@ def polygon_second_moment(vertices, about=None) -> float:
         Polygon vertices in order, not closed.
     about : array_like, shape (2,), optional
         Reference point; the polygon's centroid by default. The moment of inertia of a
-        lamina of areal density ρ about that point is ``ρ ×`` this value (SPEC §1).
+        lamina of areal density ρ about that point is ``ρ ×`` this value (docs/model.md#bodies-monomers-and-clusters).
 
     Returns
     -------
@@ -260,7 +260,7 @@ def validate_convex_polygon(vertices, name: str = "polygon") -> np.ndarray:
 
 @dataclass(frozen=True)
 class Overlap:
-    """Overlap O = P ∩ Q of two convex polygons (SPEC §3, paper Fig. 1).
+    """Overlap O = P ∩ Q of two convex polygons (docs/model.md#overlap-geometry, paper Fig. 1).
 
     All vectors are in world coordinates. When P and Q do not touch, or only touch
     (``area <= 1e-28 s²``), every field is zero and ``points`` is empty.
@@ -601,7 +601,7 @@ def overlap_unchecked(polygon_p, polygon_q) -> Overlap:
 
 
 def overlap(polygon_p, polygon_q) -> Overlap:
-    """Overlap of two convex CCW polygons P and Q (SPEC §3, paper Fig. 1).
+    """Overlap of two convex CCW polygons P and Q (docs/model.md#overlap-geometry, paper Fig. 1).
 
     Parameters
     ----------

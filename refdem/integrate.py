@@ -1,4 +1,4 @@
-"""Gear predictor–corrector for second-order equations of motion (SPEC §4).
+"""Gear predictor–corrector for second-order equations of motion (docs/model.md#time-integration).
 
 The state of every free body coordinate (x, y, φ) is held as a *scaled Nordsieck vector*
 
@@ -68,7 +68,7 @@ GEAR_CORRECTOR_TABLE = {
         Fraction(1, 60),
     ),
 }
-"""Exact Gear corrector vectors (SPEC §4), keyed by (values, velocity_dependent_forces)."""
+"""Exact Gear corrector vectors (docs/model.md#time-integration), keyed by (values, velocity_dependent_forces)."""
 
 
 def _check_values(values):
@@ -88,7 +88,7 @@ def _check_dt(dt):
 
 
 def gear_corrector_coefficients(values, velocity_dependent_forces=True):
-    """Return the stored Gear corrector vector c (SPEC §4 table).
+    """Return the stored Gear corrector vector c (docs/model.md#time-integration, the table).
 
     Parameters
     ----------
@@ -192,7 +192,7 @@ def derive_gear_corrector_coefficients(values, velocity_dependent_forces):
        view x' = v: maximal order of the position as an integral of the velocity,
        N_x(e^z) · z − N_v(e^z) = O(z^max).
 
-    Step 4 reproduces the SPEC table for (4, 5, 6 values, position-only forces) and for
+    Step 4 reproduces the table of docs/model.md#time-integration for (4, 5, 6 values, position-only forces) and for
     (6 values, velocity-dependent forces: 3/16), but not the other stored c_0: 3 values
     give 1/6 (position-only, the Numerov-like corrector) and 1/3 (velocity-dependent)
     against the stored 0 (velocity Verlet); 4 and 5 values with velocity-dependent forces
@@ -273,7 +273,7 @@ def derive_gear_corrector_coefficients(values, velocity_dependent_forces):
 
 @dataclass(frozen=True)
 class GearIntegrator:
-    """Gear predictor–corrector on scaled Nordsieck arrays (SPEC §4).
+    """Gear predictor–corrector on scaled Nordsieck arrays (docs/model.md#time-integration).
 
     Attributes
     ----------

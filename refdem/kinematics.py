@@ -1,7 +1,7 @@
 """Rigid-body kinematics: world vertices from poses, and velocities of material points.
 
 World vertices are always rebuilt from the body-frame vertices and the current pose, never
-rotated incrementally, so that rounding cannot accumulate (SPEC §1).
+rotated incrementally, so that rounding cannot accumulate (docs/model.md#bodies-monomers-and-clusters).
 """
 
 from __future__ import annotations

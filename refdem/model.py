@@ -1,7 +1,7 @@
 """The Model: immutable arrays derived once from a Scene (masses, kinds, monomers, time step).
 
 The engine never looks at :class:`~refdem.scene.BodySpec` objects in the hot path; it works on
-the arrays collected here. The time step is fixed here too (SPEC §4): the contact time of the
+the arrays collected here. The time step is fixed here too (docs/model.md#time-integration): the contact time of the
 lightest free body is ``T = pi sqrt(m_min / Y)``, the default step ``T/20``, and a step above
 ``T/10`` is refused unless the scene sets ``allow_unstable_dt = true``.
 """
@@ -114,7 +114,7 @@ class Model:
 
 
 def build_model(scene: Scene) -> Model:
-    """Collect the arrays of ``scene`` and choose the time step (SPEC §4)."""
+    """Collect the arrays of ``scene`` and choose the time step (docs/model.md#time-integration)."""
     templates = [body.template for body in scene.bodies]
     table = monomer_table(templates)
     kinds = np.array([body.kind for body in scene.bodies])

@@ -1,7 +1,7 @@
 """Batched (vectorised) overlap of convex polygon pairs: Cyrus–Beck clipping plus Green's theorem.
 
 For B pairs (P_b, Q_b) of convex counter-clockwise polygons this module computes the overlap
-polygon O = P ∩ Q of every pair at once (SPEC §3 "overlap polygon, area gradient"; paper
+polygon O = P ∩ Q of every pair at once (docs/model.md#overlap-geometry; paper
 Fig. 1), following the shared conventions of the plain kernel ``refdem.geometry.overlap``.
 
 Method
@@ -93,7 +93,7 @@ class OverlapBatch:
     centroid : ndarray, shape (B, 2)
         Centroid F of the overlap polygon (the paper's force point, Fig. 1).
     area_gradient : ndarray, shape (B, 2)
-        G = ∇_{x_Q} A (SPEC §3); points from Q into P.
+        G = ∇_{x_Q} A (docs/model.md#overlap-geometry); points from Q into P.
     area_rate_moment : ndarray, shape (B,)
         K, so that Ȧ = U·G + Ω·K for the relative rigid motion Δv(x) = U + Ω ẑ × x (world
         coordinates, moments about the world origin).
@@ -720,7 +720,7 @@ def overlap_packed(
     Returns
     -------
     OverlapBatch
-        See its docstring; conventions of SPEC §3 and the shared overlap conventions.
+        See its docstring; conventions of docs/model.md#overlap-geometry and the shared overlap conventions.
     """
     if p.x.shape[1] != q.x.shape[1]:
         raise ValueError(f"p and q hold different numbers of polygons ({p.x.shape[1]} != {q.x.shape[1]})")

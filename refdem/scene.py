@@ -45,7 +45,7 @@ class SceneError(ValueError):
 
 @dataclass(frozen=True)
 class ContactLaw:
-    """Parameters of the contact law (SPEC §3; paper Tab. 1 for the defaults).
+    """Parameters of the contact law (docs/model.md#contact-law; paper Tab. 1 for the defaults).
 
     ``tangential_stiffness = None`` means the default ``(2/7) Y``.
     """
@@ -70,7 +70,7 @@ class ContactLaw:
 
 @dataclass(frozen=True)
 class Integration:
-    """Time-integration settings (SPEC §4).
+    """Time-integration settings (docs/model.md#time-integration).
 
     ``dt = None`` selects ``dt_fraction * T`` with ``T = pi sqrt(m_min / Y)``.
     """
@@ -118,7 +118,7 @@ class BodySpec:
         ones move at their constant prescribed velocity; pressure-controlled ones are moved
         by the servo of paper eqs. (4–5).
     wall : bool
-        Contacts with this body use the infinite-wall limit ``l = 4 r_particle`` (SPEC §3).
+        Contacts with this body use the infinite-wall limit ``l = 4 r_particle`` (docs/model.md#contact-law).
     pressure : float
         Servo pressure ``p`` [N/m] (``kind = "pressure"`` only).
     direction : ndarray, shape (2,)

@@ -1,6 +1,6 @@
 """Particle shapes of the paper: dodecagons in ellipses and their constricted clusters.
 
-SPEC §2 (paper §4, eqs. 6–7, Fig. 4). All polygons are returned counter-clockwise (CCW),
+docs/model.md#particle-shapes (paper §4, eqs. 6–7, Fig. 4). All polygons are returned counter-clockwise (CCW),
 as float64 arrays of shape ``(n, 2)``, in the particle frame: the centre of the ellipse is
 the origin, the half-axis ``a`` lies along x and ``b`` along y.
 
@@ -55,7 +55,7 @@ dodecagon (and each of its two halves) is still convex."""
 
 
 class RandomDraws(NamedTuple):
-    """Uniform random numbers of one particle sample (SPEC §2).
+    """Uniform random numbers of one particle sample (docs/model.md#particle-shapes).
 
     Attributes
     ----------
@@ -169,7 +169,7 @@ def dodecagon(a: float, b: float) -> np.ndarray:
     """Dodecagon inscribed in the ellipse with half-axes ``a`` (x) and ``b`` (y).
 
     Vertices ``(a cos θk, b sin θk)``, ``θk = 2πk/12``, k = 0…11, CCW, centre at the origin
-    (SPEC §2). Its area is ``3ab``.
+    (docs/model.md#particle-shapes). Its area is ``3ab``.
 
     Returns
     -------
@@ -207,7 +207,7 @@ def constricted_outline(a: float, b: float, constriction: float) -> np.ndarray:
 def constricted_monomers(
     a: float, b: float, constriction: float, monomers: int = 4
 ) -> list[np.ndarray]:
-    """Convex monomers of the composite particle c-X% (SPEC §2, paper Fig. 4).
+    """Convex monomers of the composite particle c-X% (docs/model.md#particle-shapes, paper Fig. 4).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """The step loop: predict, detect contacts, evaluate the listed effects, correct, observe.
 
-One step (SPEC §4, DESIGN "the shape of the system")::
+One step (docs/model.md#time-integration)::
 
     Gear predictor (free bodies) and kinematic update (driven bodies)
       → world monomers → contacts (vectorised or plain engine)

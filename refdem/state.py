@@ -11,7 +11,7 @@ from refdem.contact_memory import ContactMemory
 
 @dataclass(frozen=True)
 class Ledger:
-    """Integrated energy terms [J] (SPEC: energy ledger; issue "energy ledger").
+    """Integrated energy terms [J] (docs/model.md#energy-ledger).
 
     Attributes
     ----------

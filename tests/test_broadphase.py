@@ -138,7 +138,7 @@ def test_monomers_of_one_body_never_pair():
 
 
 def random_granular_boxes(rng, columns):
-    """A columns × columns jittered grid of dodecagon-sized boxes (r = 0.0055 m, SPEC §2), two
+    """A columns × columns jittered grid of dodecagon-sized boxes (r = 0.0055 m, docs/model.md#particle-shapes), two
     monomers per body, inside four wall boxes (floor, lid, left, right; indices after the
     particles) whose inner faces lie 0.5 r outside the outermost grid lines."""
     radius = 0.0055

@@ -1,4 +1,4 @@
-"""Clusters (SPEC §1): monomer forces add on the body; a one-monomer cluster is the polygon; a
+"""Clusters (docs/model.md#bodies-monomers-and-clusters): monomer forces add on the body; a one-monomer cluster is the polygon; a
 c-0 % four-monomer dodecagon behaves like the solid dodecagon up to the per-piece lever arms."""
 
 from __future__ import annotations
@@ -133,7 +133,7 @@ def test_four_monomer_c0_dodecagon_bounces_like_the_solid_dodecagon():
 
 
 def test_friction_springs_are_per_piece_so_a_split_contact_has_twice_the_tangential_stiffness():
-    """SPEC §3 keeps one Cundall–Strack spring per monomer pair, so a contact that straddles the
+    """One Cundall–Strack spring per monomer pair (docs/model.md#friction), so a contact that straddles the
     seam of two monomers has two springs, each k_t: the fresh tangential force is doubled.
 
     This is the model as specified (noted for the lead, it is the main reason why a c-0 %

@@ -1,4 +1,4 @@
-"""The contact law (SPEC §3, paper eqs. 1–3) as pure functions, and Newton's third law of the
+"""The contact law (docs/model.md#contact-law, paper eqs. 1–3) as pure functions, and Newton's third law of the
 forces it produces on random packings."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Only the effects a scene lists are computed (DESIGN: "force terms composed, not hard-wired").
+"""Only the effects a scene lists are computed (docs/model.md#forces-on-bodies).
 
 A term that is not listed is replaced by a function that raises: a run that does not list it
 must never call it.

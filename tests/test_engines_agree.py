@@ -1,5 +1,5 @@
 """The vectorised engine and the plain oracle (same law, independent broad phase and overlap
-geometry) give the same trajectory (DESIGN: "two engines, one law")."""
+geometry) give the same trajectory (the two engines share the contact law and keep independent overlap kernels)."""
 
 from __future__ import annotations
 

@@ -73,7 +73,7 @@ def pressed_squares(overlap_depth: float, side: float = 0.01) -> Scene:
 def test_force_colour_is_the_contact_force_magnitude():
     overlap_depth, side, youngs_modulus = 1.0e-4, 0.01, 1.0e7
     magnitude = contact_force_magnitude(Simulation(pressed_squares(overlap_depth, side)))
-    # SPEC §3: F_el = Y A / l, A = side * delta, lever arms |r| = (side - delta) / 2 from each
+    # docs/model.md#contact-law: F_el = Y A / l, A = side * delta, lever arms |r| = (side - delta) / 2 from each
     # centre to the overlap centroid, so l = 4 r r / (r + r) = side - delta
     expected = youngs_modulus * side * overlap_depth / (side - overlap_depth)
     # clipping axis-aligned squares is exact up to coordinate rounding, ~1e-16 / (delta / side)

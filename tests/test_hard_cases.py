@@ -1,4 +1,4 @@
-"""Hard cases of SPEC §6 inside running simulations: a deep penetration after a fast impact,
+"""Hard cases (docs/model.md#degenerate-cases) inside running simulations: a deep penetration after a fast impact,
 a body resting on a wall for 1e4 (1e5, slow) steps, interlocking c-30 % clusters under load."""
 
 from __future__ import annotations

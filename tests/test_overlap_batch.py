@@ -188,7 +188,7 @@ def assert_agrees_with_exact(batch_row: dict, polygon_p: np.ndarray, polygon_q: 
 
 
 # ----------------------------------------------------------------------------------------
-# the degenerate catalogue of SPEC §6
+# the degenerate catalogue of docs/model.md#degenerate-cases
 
 
 TRIANGLE_UP = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])

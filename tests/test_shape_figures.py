@@ -31,7 +31,7 @@ def test_fig1_contact_vectors_end_at_the_overlap_centroid():
     assert contact.area > 0.0
     assert len(contact.points) == 2
     chord = contact.points[1] - contact.points[0]
-    # The normal is perpendicular to the chord and points from P towards Q (SPEC §3);
+    # The normal is perpendicular to the chord and points from P towards Q (docs/model.md#overlap-geometry);
     # rounding of the intersection points ~1e-16 of the size.
     assert abs(np.dot(chord, contact.normal)) <= 1e-12 * np.linalg.norm(chord)
     assert np.dot(data.centre_q - data.centre_p, contact.normal) > 0.0

@@ -1,4 +1,4 @@
-"""Tests of refdem.shapes: eqs. 6–7, dodecagons in ellipses, constricted clusters (SPEC §2)."""
+"""Tests of refdem.shapes: eqs. 6–7, dodecagons in ellipses, constricted clusters (docs/model.md#particle-shapes)."""
 
 import math
 

@@ -1,6 +1,6 @@
 """Check 5 — composite c-0 % cluster vs solid dodecagon (paper §4, Fig. 9).
 
-The c-0 % cluster is the convex dodecagon cut into four quadrant monomers (SPEC §2). Its mass,
+The c-0 % cluster is the convex dodecagon cut into four quadrant monomers (docs/model.md#particle-shapes). Its mass,
 centre and inertia must equal the solid's (exact polygon formulas: equal to rounding). In
 collisions the response is identical whenever the overlap lies inside one monomer (a face of
 the dodecagon belongs to one quadrant): head-on and oblique face impacts, with

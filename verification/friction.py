@@ -1,4 +1,4 @@
-"""Check 6 — Coulomb friction (Cundall–Strack spring, SPEC §3).
+"""Check 6 — Coulomb friction (Cundall–Strack spring, docs/model.md#friction).
 
 (a) A square on a fixed floor (a wall) with gravity tilted by α (instead of tilting the
     plane) sticks for tan α < μ and slides for tan α > μ; the threshold is found by bisection

@@ -1,4 +1,4 @@
-"""Check 7 — integrator order in contact problems (SPEC §4 table: nominal orders 2, 3, 4, 5).
+"""Check 7 — integrator order in contact problems (docs/model.md#time-integration: nominal orders 2, 3, 4, 5).
 
 The Gear orders are measured on the contact-time problem (γ = 0: the force is continuous but
 its time derivative jumps at first touch and at separation) and on the restitution problem

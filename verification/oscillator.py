@@ -142,7 +142,7 @@ def disc_wall_elastic(youngs_modulus: float, radius: float):
 
     ``A_seg = R²(θ - sin θ cos θ)`` with ``cos θ = 1 - δ/R``; the segment's centroid lies
     ``d = 4 R sin³θ / (3 (2θ - sin 2θ))`` from the centre, and the wall law is ``l = 4 d``
-    (SPEC §3). This is the n → ∞ limit of an n-gon disc. mpmath arithmetic.
+    (docs/model.md#contact-law). This is the n → ∞ limit of an n-gon disc. mpmath arithmetic.
     """
 
     def force(delta):

@@ -1,4 +1,4 @@
-"""Check 2 — restitution with the non-attraction cutoff (paper §2, SPEC §3).
+"""Check 2 — restitution with the non-attraction cutoff (paper §2, docs/model.md#contact-law).
 
 Theory: ``e = exp(-(β/ω)(π - 2 arctan(β/ω)))`` (cutoff) vs ``exp(-πζ/sqrt(1-ζ²))`` (no
 cutoff), ζ = γ/2 for two free squares, γ/(2√2) for a square on an immobile one. The formula

@@ -26,8 +26,7 @@ CHECKS = (
     "integrator_order",
 )
 """Check modules in report order; each has ``run(mode, out_dir, engine) -> list[CheckResult]``.
-A module that does not exist (not written yet) is listed in the report as missing, never as
-passed."""
+A module that does not exist is listed in the report as missing, never as passed."""
 
 
 def run_check(name: str, mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.CheckResult]:
@@ -38,7 +37,7 @@ def run_check(name: str, mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) 
     except ModuleNotFoundError as error:
         if error.name != f"refdem.verification.{name}":
             raise
-        return [core.make_result(f"{name}.missing", float("nan"), 0.0, 0.0, "check module not written", "abs",
+        return [core.make_result(f"{name}.missing", float("nan"), 0.0, 0.0, "check module missing", "abs",
                                  {"error": str(error)})]
     try:
         return list(module.run(mode, out_dir, engine))

@@ -3,7 +3,7 @@
 Each case is a pair of convex counter-clockwise polygons P and Q given as float64 vertices.
 For every case this script computes, independently of ``refdem.geometry`` and
 ``refdem.overlap_batch``, the quantities of refdem's overlap conventions (documented field by field in
-``README.md`` beside this file; SPEC §3):
+``README.md`` beside this file; docs/model.md#overlap-geometry):
 
 * the overlap polygon O = P ∩ Q by Sutherland–Hodgman clipping in **exact rational
   arithmetic** (``fractions.Fraction``; every float64 is a dyadic rational, so the inputs
@@ -487,7 +487,7 @@ def finite_difference_derivatives(polygon_p: Sequence[Sequence[float]],
     difference equals the mean of the one-sided derivatives (which is what the ½ rule for
     coincident edges encodes) up to a term O(h/s) relative. The rotation uses the rational
     rotation cos θ = (1 − t²)/(1 + t²), sin θ = 2t/(1 + t²), about the world origin, so that
-    dA/dθ = K (SPEC §3, conventions: Ȧ = U·G + Ω K). With h = 2⁻¹⁰⁰ s and t chosen so that
+    dA/dθ = K (docs/model.md#overlap-geometry, conventions: Ȧ = U·G + Ω K). With h = 2⁻¹⁰⁰ s and t chosen so that
     |x|·θ ≈ 2⁻¹⁰⁰ s, both differences match G and K to about 1e-30 relative.
     """
     exact_p = _as_exact_polygon(polygon_p, "P")
@@ -609,7 +609,7 @@ def ellipse_polygon(center, half_axis_a, half_axis_b, rotation, angles) -> list[
 
 
 def dodecagon(center, half_axis_a, half_axis_b, rotation) -> list[tuple[float, float]]:
-    """Paper §4 / SPEC §2: vertices (a cos 2πk/12, b sin 2πk/12), rotated, translated."""
+    """Paper §4 / docs/model.md#particle-shapes: vertices (a cos 2πk/12, b sin 2πk/12), rotated, translated."""
     return ellipse_polygon(center, half_axis_a, half_axis_b, rotation,
                            [2 * mp.pi * k / 12 for k in range(12)])
 
@@ -762,7 +762,7 @@ def _rotated_about(polygon, pivot, angle):
 
 
 def catalogue_pairs() -> list[tuple[str, str, str, list, list]]:
-    """The degenerate catalogue of SPEC §6: (id, category, description, P, Q)."""
+    """The degenerate catalogue of docs/model.md#degenerate-cases: (id, category, description, P, Q)."""
     pairs = []
 
     def add(case_id, category, description, polygon_p, polygon_q):

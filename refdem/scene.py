@@ -190,16 +190,21 @@ class Scene:
         return digest.hexdigest()
 
 
-def read_toml(path: str | Path) -> dict:
-    """The dict of a TOML file; SceneError naming the file if it is missing or malformed."""
+def read_toml(path: str | Path, what: str = "scene file") -> dict:
+    """The dict of a TOML file; SceneError naming ``what`` and the file if it is missing,
+    unreadable or not TOML (binary garbage, bad UTF-8 included)."""
     path = Path(path)
     try:
         with path.open("rb") as handle:
             return tomllib.load(handle)
     except FileNotFoundError:
-        raise SceneError(f"scene file {path} does not exist") from None
+        raise SceneError(f"{what} {path} does not exist") from None
+    except OSError as error:
+        raise SceneError(f"{what} {path} cannot be read: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise SceneError(f"{what} {path} is not valid TOML: not UTF-8 text ({error.reason})") from None
     except tomllib.TOMLDecodeError as error:
-        raise SceneError(f"scene file {path} is not valid TOML: {error}") from None
+        raise SceneError(f"{what} {path} is not valid TOML: {error}") from None
 
 
 def _json_default(value):

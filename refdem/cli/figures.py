@@ -21,11 +21,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-import tomllib
 from dataclasses import fields, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
+from refdem.scene import read_toml
 
 FIGURE_MODULES = {
     "fig5": "refdem.paper_figures.fig5_cell",
@@ -82,14 +82,11 @@ def load_sweep(path: str | Path) -> list[BiaxialCell]:
     Raises
     ------
     ValueError
-        On a missing or empty ``runs`` list, any other top-level key, a key that is not a
-        BiaxialCell field (naming the run and the key), or a bad value.
+        On a missing, unreadable or malformed file, a missing or empty ``runs`` list, any
+        other top-level key, a key that is not a BiaxialCell field (naming the run and the
+        key), or a bad value.
     """
-    with open(path, "rb") as stream:
-        try:
-            document = tomllib.load(stream)
-        except tomllib.TOMLDecodeError as error:
-            raise ValueError(f"{path}: not valid TOML: {error}") from None
+    document = read_toml(path, "sweep file")
     extra = sorted(set(document) - {"runs"})
     if extra:
         raise ValueError(f"{path}: unknown top-level key(s) {extra}; a sweep has only [[runs]] tables")

@@ -27,6 +27,9 @@ from refdem.scene import Scene
 from refdem.state import Ledger, State
 
 ENGINES = ("vectorized", "plain")
+"""Engines of :class:`Simulation`, the one list that the command line and the checks offer."""
+DEFAULT_ENGINE = "vectorized"
+"""The fast engine, the one users run; ``"plain"`` is the readable oracle."""
 CONTACT_EFFECTS = frozenset({"normal_elastic", "normal_damping", "friction"})
 
 
@@ -70,7 +73,7 @@ class Simulation:
     >>> simulation.state.position, simulation.energy()                           # doctest: +SKIP
     """
 
-    def __init__(self, scene: Scene, engine: str = "vectorized"):
+    def __init__(self, scene: Scene, engine: str = DEFAULT_ENGINE):
         if engine not in ENGINES:
             raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
         self.scene = scene
@@ -377,7 +380,7 @@ class Simulation:
             )
 
 
-def simulate(scene: Scene, steps: int, engine: str = "vectorized") -> Simulation:
+def simulate(scene: Scene, steps: int, engine: str = DEFAULT_ENGINE) -> Simulation:
     """Build a simulation of ``scene`` and run it ``steps`` steps (convenience for tests)."""
     simulation = Simulation(scene, engine=engine)
     simulation.run(steps=steps)

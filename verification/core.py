@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from refdem.scene import Scene
-from refdem.simulation import Simulation
+from refdem.simulation import DEFAULT_ENGINE, Simulation
 
 MODES = ("quick", "full")
 YOUNGS_MODULUS = 1.0e7
@@ -25,8 +25,6 @@ DENSITY = 2640.0
 """Paper Tab. 1 [kg/m²]."""
 SIDE = 0.01
 """Side of the test squares [m] (1 cm, the particles' size scale)."""
-DEFAULT_ENGINE = "vectorized"
-"""Engine used by the suite: the fast one, the one users run (``--engine plain`` selects the oracle)."""
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from refdem.cli.biaxial import add_biaxial_arguments, cell_from_table, run_biaxial
 from refdem.scene import Scene, SceneError, read_toml
+from refdem.simulation import DEFAULT_ENGINE, ENGINES
 
 
 def _command_shapes(arguments) -> int:
@@ -75,7 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run a TOML scene, or 'biaxial' for the paper's test")
     run.add_argument("scene", help="a scene file (TOML) or 'biaxial'")
     run.add_argument("--out", default=None, help="output folder (default: run-<scene name>)")
-    run.add_argument("--engine", choices=("vectorized", "plain"), default="vectorized")
+    run.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE)
     run.add_argument("--resume", action="store_true", help="continue from the checkpoint in --out")
     run.add_argument("--steps", type=_positive_int, default=0, help="number of steps (total)")
     run.add_argument("--until", type=_positive_float, default=0.0, help="simulated time [s]")

@@ -12,7 +12,8 @@ import sys
 import time
 from pathlib import Path
 
-ENGINES = ("vectorized", "plain")
+from refdem.simulation import DEFAULT_ENGINE, ENGINES
+
 
 
 def register(commands) -> None:
@@ -25,12 +26,12 @@ def register(commands) -> None:
                        help="the full suite and the accuracy-cost study (< 30 min)")
     verify.set_defaults(mode="quick")
     verify.add_argument("--out", default="verification-report", help="report folder (default: verification-report)")
-    verify.add_argument("--engine", choices=ENGINES, default="vectorized")
+    verify.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE)
     verify.set_defaults(handler=command_verify)
 
     accuracy = commands.add_parser("accuracy", help="what accuracy costs in time: error vs wall-clock study")
     accuracy.add_argument("--out", default="verification-report", help="report folder (default: verification-report)")
-    accuracy.add_argument("--engine", choices=ENGINES, default="vectorized")
+    accuracy.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE)
     accuracy.set_defaults(handler=command_accuracy)
 
 

@@ -1,7 +1,7 @@
 """The biaxial variants behind the paper's Figs. 5, 7, 9–12 and how to run them.
 
 Every figure asks for a set of :class:`refdem.biaxial.BiaxialCell` variants of one base
-cell (``QUICK_CELL`` for CI, ``FULL_CELL`` with the paper's settings). Each variant runs in
+cell (``QUICK_FIGURE_CELL`` for CI, :data:`refdem.biaxial.PAPER_CELL` with the paper's settings). Each variant runs in
 its own folder ``OUT/runs/<cell.label>/``; variants shared between figures (e.g. c-0 %,
 elongation 1.0, four monomers appears in Figs. 9 and 10) have the same label and therefore
 run once. A finished run (``compression/final_state.npz`` present and the last row at
@@ -20,16 +20,18 @@ from pathlib import Path
 
 import numpy as np
 
-from refdem.biaxial import BiaxialCell, align_on_linear_regime, cell_scene, run_cell
+from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, align_on_linear_regime, cell_scene, run_cell
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.runner import load_checkpoint
 from refdem.simulation import Simulation, SimulationError
 
-QUICK_CELL = BiaxialCell(
-    particles=100, lid_speed=0.025, max_strain=0.08, dt_fraction=0.1, output_every=100,
+QUICK_FIGURE_CELL = replace(
+    QUICK_CELL, particles=100, lid_speed=0.025, max_strain=0.08, dt_fraction=0.1, output_every=100,
     min_settle_time=0.1, max_settle_time=0.3, settle_speed=1.0e-2,
 )
-"""CI size: 100 particles, lid 0.025 m/s to 8 % strain, dt = T/10, short preparation.
+"""CI size, derived from the quick cell of ``refdem run biaxial`` (:data:`refdem.biaxial.QUICK_CELL`):
+the quick figure set runs 19 variants in the test suite, so each is smaller and faster:
+100 particles, lid 0.025 m/s to 8 % strain, dt = T/10, short preparation.
 
 Measured preparation of a 100-particle cell: the servo walls have compacted it after
 0.06 s and the rms speed is below 1e-2 m/s after about 0.11 s, hence the time bounds.
@@ -37,10 +39,7 @@ One run (c-30 %, elongation 1.8, four monomers, to 5 % at 0.025 m/s) took 44 s o
 shared 2-core machine.
 """
 
-FULL_CELL = BiaxialCell(particles=1400, lid_speed=0.01, max_strain=0.1, output_every=1000)
-"""The paper's settings (§3, Tab. 1): 1400 particles, lid 0.01 m/s, sample every 1000 steps."""
-
-MODES = {"quick": QUICK_CELL, "full": FULL_CELL}
+MODES = {"quick": QUICK_FIGURE_CELL, "full": PAPER_CELL}
 
 FINISHED_STRAIN_TOLERANCE = 1.0e-6
 """Relative: the lid moves at exactly ``lid_speed`` and the step count is rounded up, so the

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from refdem import shapes
+from refdem import paper_defaults, shapes
 from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
 from refdem.runner import run_with_output
@@ -69,27 +69,27 @@ class BiaxialCell:
         End of the preparation: rms speed [m/s] and time bounds [s].
     """
 
-    particles: int = 1400
+    particles: int = paper_defaults.PARTICLES
     elongation: float = 1.0
     constriction: float = 0.0
     monomers: int = 1
     characteristic_length: str = "cluster"
-    youngs_modulus: float = 1.0e7
+    youngs_modulus: float = paper_defaults.YOUNGS_MODULUS
     seed: int = 1
-    lid_speed: float = 0.01
-    side_pressure: float = 1.0e4
+    lid_speed: float = paper_defaults.LID_SPEED
+    side_pressure: float = paper_defaults.SIDE_PRESSURE
     max_strain: float = 0.1
     dt_fraction: float = 0.05
-    output_every: int = 1000
+    output_every: int = paper_defaults.SAMPLE_EVERY
     settle_speed: float = 2.0e-3
     min_settle_time: float = 0.3
     max_settle_time: float = 3.0
-    gravity: float = 9.81
-    density: float = 2640.0
-    wall_density: float = 5000.0
-    friction: float = 0.6
-    damping: float = 0.3
-    servo_mass_factor: float = 0.002
+    gravity: float = paper_defaults.GRAVITY
+    density: float = paper_defaults.DENSITY
+    wall_density: float = paper_defaults.WALL_DENSITY
+    friction: float = paper_defaults.FRICTION
+    damping: float = paper_defaults.DAMPING
+    servo_mass_factor: float = paper_defaults.SERVO_MASS_FACTOR
 
     def __post_init__(self):
         if self.particles < 4:
@@ -111,6 +111,15 @@ class BiaxialCell:
         """Short name, e.g. ``e1.4-c20-m4-cluster``."""
         return (f"e{self.elongation:g}-c{round(100 * self.constriction):d}-m{self.monomers}"
                 f"-{self.characteristic_length}-Y{self.youngs_modulus:g}-n{self.particles}-s{self.seed}")
+
+
+PAPER_CELL = BiaxialCell()
+"""The paper's cell (§3, Tab. 1): 1400 particles, lid 0.01 m/s to 10 % strain, a sample every
+1000 steps."""
+
+QUICK_CELL = replace(PAPER_CELL, particles=150, max_strain=0.06, output_every=200, max_settle_time=1.5)
+"""The embedded default of ``refdem run biaxial``: 150 dodecagons compressed to 6 % strain, a
+few minutes on two cores, otherwise the paper's settings."""
 
 
 @dataclass(frozen=True)

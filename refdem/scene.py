@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from refdem import shapes
+from refdem import paper_defaults, shapes
 from refdem.bodies import BodyTemplate, make_body_template
 
 if sys.version_info >= (3, 11):
@@ -45,14 +45,15 @@ class SceneError(ValueError):
 
 @dataclass(frozen=True)
 class ContactLaw:
-    """Parameters of the contact law (docs/model.md#contact-law; paper Tab. 1 for the defaults).
+    """Parameters of the contact law (docs/model.md#contact-law; defaults: the paper's Tab. 1,
+    :mod:`refdem.paper_defaults`).
 
     ``tangential_stiffness = None`` means the default ``(2/7) Y``.
     """
 
-    youngs_modulus: float = 1.0e7
-    damping: float = 0.3
-    friction: float = 0.6
+    youngs_modulus: float = paper_defaults.YOUNGS_MODULUS
+    damping: float = paper_defaults.DAMPING
+    friction: float = paper_defaults.FRICTION
     tangential_stiffness: float | None = None
     tangential_damping: float = 0.0
     characteristic_length: str = "cluster"
@@ -150,10 +151,10 @@ class Scene:
     contact: ContactLaw = ContactLaw()
     integration: Integration = Integration()
     output: Output = Output()
-    gravity: tuple[float, float] = (0.0, -9.81)
-    density: float = 2640.0
-    wall_density: float = 5000.0
-    servo_mass_factor: float = 0.002
+    gravity: tuple[float, float] = (0.0, -paper_defaults.GRAVITY)
+    density: float = paper_defaults.DENSITY
+    wall_density: float = paper_defaults.WALL_DENSITY
+    servo_mass_factor: float = paper_defaults.SERVO_MASS_FACTOR
     max_overlap_fraction: float = 0.25
     source: dict = field(default_factory=dict, compare=False, repr=False)
 

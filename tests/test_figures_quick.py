@@ -1,6 +1,6 @@
 """The paper's simulation figures at quick size, and the pictures of refdem.render.
 
-The quick set (all figures, 19 biaxial variants of ``QUICK_CELL``, one seed) runs ONCE per
+The quick set (all figures, 19 biaxial variants of ``QUICK_FIGURE_CELL``, one seed) runs ONCE per
 module into a temporary folder (about 630 s of CPU in all, ~5–6 minutes on two idle cores;
 18.5 minutes were measured on the shared, loaded machine). Set
 ``REFDEM_FIGURES_DIR`` to reuse a folder that ``refdem figures --quick --out DIR`` filled:
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from refdem.paper_figures.biaxial_runs import QUICK_CELL, load_curve, run_dir, strength, variant
+from refdem.paper_figures.biaxial_runs import QUICK_FIGURE_CELL, load_curve, run_dir, strength, variant
 from refdem.cli.figures import FIGURE_MODULES, run_figures
 from refdem.render import SnapshotRecorder, contact_force_magnitude, snapshot, write_animation, write_snapshot_png
 from refdem.runner import run_with_output
@@ -37,7 +37,7 @@ def quick_figures(tmp_path_factory) -> Path:
 
 
 def peak_sigma1(out_dir: Path, **changes) -> float:
-    return strength(load_curve(run_dir(out_dir, variant(QUICK_CELL, **changes)))).peak_sigma1
+    return strength(load_curve(run_dir(out_dir, variant(QUICK_FIGURE_CELL, **changes)))).peak_sigma1
 
 
 def test_every_figure_is_written(quick_figures):

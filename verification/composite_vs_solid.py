@@ -26,7 +26,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from refdem import shapes
+from refdem import paper_defaults, shapes
 from refdem.simulation import Simulation
 from refdem.verification import core
 
@@ -119,7 +119,7 @@ def response_difference(solid, composite):
     return float(velocity), float(abs(t_composite / t_solid - 1.0))
 
 
-def pile(monomers, engine, duration, nudge=0.0, friction=0.6):
+def pile(monomers, engine, duration, nudge=0.0, friction=paper_defaults.FRICTION):
     """Three dodecagons (two on the floor, one on top, turned arbitrarily) settle under gravity
     with damping and friction in a box; returns the final positions (3, 2), angles (3,) and
     velocities (3, 2). ``nudge`` [m] shifts the top particle sideways (sensitivity probe)."""
@@ -135,7 +135,8 @@ def pile(monomers, engine, duration, nudge=0.0, friction=0.6):
                   wall=True),
     ]
     effects = ["gravity", "normal_elastic", "normal_damping", "walls"] + (["friction"] if friction > 0 else [])
-    scene = core.scene(bodies, effects, gravity=[0.0, -9.81], damping=0.3, friction=friction)
+    scene = core.scene(bodies, effects, gravity=[0.0, -paper_defaults.GRAVITY],
+                       damping=paper_defaults.DAMPING, friction=friction)
     simulation = Simulation(scene, engine=engine)
     simulation.run(until=duration)
     return simulation.state.position[:3].copy(), simulation.state.angle[:3].copy(), simulation.state.velocity[:3]

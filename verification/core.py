@@ -15,14 +15,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from refdem.paper_defaults import DENSITY, YOUNGS_MODULUS
 from refdem.scene import Scene
 from refdem.simulation import DEFAULT_ENGINE, Simulation
 
 MODES = ("quick", "full")
-YOUNGS_MODULUS = 1.0e7
-"""Paper Tab. 1 [N/m]."""
-DENSITY = 2640.0
-"""Paper Tab. 1 [kg/m²]."""
 SIDE = 0.01
 """Side of the test squares [m] (1 cm, the particles' size scale)."""
 

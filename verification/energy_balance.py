@@ -21,6 +21,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from refdem import paper_defaults
 from refdem.simulation import Simulation
 from refdem.verification import core
 from refdem.verification.collisions import ONSET_PHASES, collision_scene, kinetic_energy, measure, setup
@@ -134,7 +135,8 @@ def gas_scene(mode, fraction, seed=7):
     mass = core.DENSITY * 0.5 * 5 * radius**2 * math.sin(2 * math.pi / 5)
     period = math.pi * math.sqrt(mass / core.YOUNGS_MODULUS)
     return core.scene(bodies, ["gravity", "normal_elastic", "normal_damping", "friction", "walls"],
-                      gravity=[0.0, -9.81], dt=fraction * period, damping=0.3, friction=0.6)
+                      gravity=[0.0, -paper_defaults.GRAVITY], dt=fraction * period,
+                      damping=paper_defaults.DAMPING, friction=paper_defaults.FRICTION)
 
 
 def gas(mode, engine):

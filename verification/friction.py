@@ -20,11 +20,10 @@ from dataclasses import replace
 
 import numpy as np
 
+from refdem.paper_defaults import FRICTION, GRAVITY
 from refdem.simulation import Simulation
 from refdem.verification import core
 
-FRICTION = 0.6
-GRAVITY = 9.81
 WINDOW = 0.05
 """Incline run length [s]: at 1 % above threshold the block slides 0.06 m/s² × (0.05 s)² / 2 ≈
 7e-5 m, far above the spring's static deflection m g sin α / k_t ≈ 5e-7 m."""

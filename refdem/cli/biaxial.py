@@ -1,7 +1,8 @@
 """``refdem run biaxial``: the paper's biaxial test from the command line, with its plot.
 
-Without options it runs the embedded default scene — a quick cell (``QUICK_CELL``) that
-finishes in a few minutes on two cores — and writes ``stress_strain.png`` next to the CSV.
+Without options it runs the embedded default scene — the quick cell
+(:data:`refdem.biaxial.QUICK_CELL`) that finishes in a few minutes on two cores — and writes
+``stress_strain.png`` next to the CSV.
 ``--particles 1400 --elongation 1.4 --constriction 0.2 --monomers 4 ...`` gives any variant.
 """
 
@@ -12,13 +13,9 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from refdem.biaxial import BiaxialCell, run_cell
+from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, run_cell
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
-
-QUICK_CELL = BiaxialCell(particles=150, max_strain=0.06, output_every=200, max_settle_time=1.5)
-"""The embedded default scene: 150 dodecagons, compressed to 6 % strain."""
-
 
 def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("biaxial cell (with scene 'biaxial')")
@@ -48,7 +45,7 @@ def cell_from_arguments(arguments, base: BiaxialCell | None = None) -> BiaxialCe
     if changes.get("constriction", 0) and "monomers" not in changes:
         changes["monomers"] = 4
     if base is None:
-        base = BiaxialCell() if getattr(arguments, "paper", False) else QUICK_CELL
+        base = PAPER_CELL if getattr(arguments, "paper", False) else QUICK_CELL
     return replace(base, **changes)
 
 

@@ -26,6 +26,7 @@ import numpy as np
 
 from refdem import paper_defaults, shapes
 from refdem.bodies import BodyTemplate, make_body_template
+from refdem.integrate import GEAR_VALUES
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -220,12 +221,6 @@ def _json_default(value):
 # Parsing with precise error messages
 # --------------------------------------------------------------------------------------------
 
-_PARAMETER_KEYS = {
-    "youngs_modulus", "damping", "friction", "tangential_stiffness", "tangential_damping",
-    "characteristic_length", "force_point", "area_rate", "damping_cap", "dt", "dt_fraction",
-    "gear_values", "allow_unstable_dt", "gravity", "density", "wall_density",
-    "servo_mass_factor", "max_overlap_fraction",
-}
 _TOP_KEYS = {"parameters", "effects", "bodies", "particle_grids", "output", "name", "description"}
 _BODY_KEYS = {
     "name", "shape", "position", "angle", "velocity", "angular_velocity", "kind", "wall",
@@ -304,55 +299,74 @@ def _vertices(value: Any, where: str) -> np.ndarray:
     return array
 
 
-def _parse_parameters(table: dict) -> dict:
-    _check_keys(table, _PARAMETER_KEYS, "parameters")
-    where = "parameters."
-    contact = {}
-    for key in ("youngs_modulus",):
-        if key in table:
-            contact[key] = _number(table[key], where + key, positive=True)
-    for key in ("damping", "friction", "tangential_damping"):
-        if key in table:
-            contact[key] = _number(table[key], where + key, non_negative=True)
-    for key in ("tangential_stiffness", "damping_cap"):
-        if key in table:
-            contact[key] = _number(table[key], where + key, positive=True)
-    if "characteristic_length" in table:
-        contact["characteristic_length"] = _choice(
-            table["characteristic_length"], CHARACTERISTIC_LENGTHS, where + "characteristic_length"
+def _positive(value: Any, where: str) -> float:
+    return _number(value, where, positive=True)
+
+
+def _non_negative(value: Any, where: str) -> float:
+    return _number(value, where, non_negative=True)
+
+
+def _one_of(choices: tuple):
+    return lambda value, where: _choice(value, choices, where)
+
+
+def _time_step(value: Any, where: str) -> float | None:
+    """A positive step [s], or None for ``"auto"`` (``dt_fraction * T``)."""
+    return None if value == "auto" else _number(value, where, positive=True)
+
+
+def _gravity(value: Any, where: str) -> tuple[float, float]:
+    return tuple(_vector(value, where))
+
+
+def _overlap_fraction(value: Any, where: str) -> float:
+    fraction = _number(value, where, positive=True)
+    if fraction >= 1.0:
+        # a monomer inside another has its contact vector r = 0, so l = 0 and F = YA/l is infinite
+        raise SceneError(
+            f"{where}: must be below 1, got {fraction!r} (at full containment the "
+            "contained monomer's contact vector vanishes, l = 4 r1 r2/(r1 + r2) = 0 and the force law "
+            "of paper eq. (2) is singular)"
         )
-    if "force_point" in table:
-        contact["force_point"] = _choice(table["force_point"], FORCE_POINTS, where + "force_point")
-    if "area_rate" in table:
-        contact["area_rate"] = _choice(table["area_rate"], AREA_RATES, where + "area_rate")
+    return fraction
 
-    integration = {}
-    if "dt" in table and table["dt"] != "auto":
-        integration["dt"] = _number(table["dt"], where + "dt", positive=True)
-    if "dt_fraction" in table:
-        integration["dt_fraction"] = _number(table["dt_fraction"], where + "dt_fraction", positive=True)
-    if "gear_values" in table:
-        integration["gear_values"] = _choice(table["gear_values"], (3, 4, 5, 6), where + "gear_values")
-    if "allow_unstable_dt" in table:
-        integration["allow_unstable_dt"] = _boolean(table["allow_unstable_dt"], where + "allow_unstable_dt")
 
-    scene = {}
-    if "gravity" in table:
-        scene["gravity"] = tuple(_vector(table["gravity"], where + "gravity"))
-    for key in ("density", "wall_density", "servo_mass_factor"):
+_PARAMETER_SCHEMA = {
+    "youngs_modulus": ("contact", _positive),
+    "damping": ("contact", _non_negative),
+    "friction": ("contact", _non_negative),
+    "tangential_damping": ("contact", _non_negative),
+    "tangential_stiffness": ("contact", _positive),
+    "damping_cap": ("contact", _positive),
+    "characteristic_length": ("contact", _one_of(CHARACTERISTIC_LENGTHS)),
+    "force_point": ("contact", _one_of(FORCE_POINTS)),
+    "area_rate": ("contact", _one_of(AREA_RATES)),
+    "dt": ("integration", _time_step),
+    "dt_fraction": ("integration", _positive),
+    "gear_values": ("integration", _one_of(GEAR_VALUES)),
+    "allow_unstable_dt": ("integration", _boolean),
+    "gravity": ("scene", _gravity),
+    "density": ("scene", _positive),
+    "wall_density": ("scene", _positive),
+    "servo_mass_factor": ("scene", _positive),
+    "max_overlap_fraction": ("scene", _overlap_fraction),
+}
+"""``[parameters]`` key -> (where it goes: ContactLaw, Integration or Scene; its parser). A
+parser takes the value and the key's path for the message, and returns the parsed value."""
+
+
+def _parse_parameters(table: dict) -> dict:
+    _check_keys(table, set(_PARAMETER_SCHEMA), "parameters")
+    groups = {"contact": {}, "integration": {}, "scene": {}}
+    for key, (group, parse) in _PARAMETER_SCHEMA.items():
         if key in table:
-            scene[key] = _number(table[key], where + key, positive=True)
-    if "max_overlap_fraction" in table:
-        fraction = _number(table["max_overlap_fraction"], where + "max_overlap_fraction", positive=True)
-        if fraction >= 1.0:
-            # a monomer inside another has its contact vector r = 0, so l = 0 and F = YA/l is infinite
-            raise SceneError(
-                f"{where}max_overlap_fraction: must be below 1, got {fraction!r} (at full containment the "
-                "contained monomer's contact vector vanishes, l = 4 r1 r2/(r1 + r2) = 0 and the force law "
-                "of paper eq. (2) is singular)"
-            )
-        scene["max_overlap_fraction"] = fraction
-    return {"contact": ContactLaw(**contact), "integration": Integration(**integration), **scene}
+            groups[group][key] = parse(table[key], "parameters." + key)
+    return {
+        "contact": ContactLaw(**groups["contact"]),
+        "integration": Integration(**groups["integration"]),
+        **groups["scene"],
+    }
 
 
 def _shape_monomers(shape: Any, where: str) -> list[np.ndarray]:

@@ -51,11 +51,6 @@ def _next_vertices(vertices: np.ndarray) -> np.ndarray:
     return np.concatenate((vertices[1:], vertices[:1]))
 
 
-def _previous_vertices(vertices: np.ndarray) -> np.ndarray:
-    """Vertices shifted back by one along the first axis: row i holds vertex i − 1."""
-    return np.concatenate((vertices[-1:], vertices[:-1]))
-
-
 def _shoelace_terms(vertices: np.ndarray):
     """Return ``(x, y, x_next, y_next, cross)`` for the edges of a polygon, ``cross`` (n,)."""
     x = vertices[:, 0]
@@ -149,34 +144,68 @@ def polygon_second_moment(vertices, about=None) -> float:
     return float((cross * bracket).sum() / 12.0)
 
 
-def _turn_cross_and_dot(vertices: np.ndarray):
-    """Cross and dot products of incoming and outgoing edge vectors at every vertex, (n,)."""
-    incoming = vertices - _previous_vertices(vertices)
-    outgoing = _next_vertices(vertices) - vertices
-    cross = incoming[:, 0] * outgoing[:, 1] - incoming[:, 1] * outgoing[:, 0]
-    dot = (incoming * outgoing).sum(axis=1)
-    lengths = np.hypot(incoming[:, 0], incoming[:, 1]) * np.hypot(outgoing[:, 0], outgoing[:, 1])
-    return cross, dot, lengths
+def _edges(x: np.ndarray, y: np.ndarray):
+    """Edge vectors e_k = v_{k+1} − v_k and their lengths of polygons given as (n, B) arrays."""
+    edge_x = np.empty_like(x)
+    edge_y = np.empty_like(y)
+    np.subtract(x[1:], x[:-1], out=edge_x[:-1])
+    np.subtract(x[:1], x[-1:], out=edge_x[-1:])
+    np.subtract(y[1:], y[:-1], out=edge_y[:-1])
+    np.subtract(y[:1], y[-1:], out=edge_y[-1:])
+    return edge_x, edge_y, np.hypot(edge_x, edge_y)
 
 
-def _first_reflex_vertex(vertices: np.ndarray) -> int | None:
-    """Index of the first vertex where a CCW polygon fails to be weakly convex, else None.
+def _previous(values: np.ndarray) -> np.ndarray:
+    """Rows shifted by one along the first axis: row k holds row k − 1 (cyclic)."""
+    return np.concatenate((values[-1:], values[:-1]))
 
+
+def _first_reflex_vertices(edge_x: np.ndarray, edge_y: np.ndarray, edge_length: np.ndarray) -> np.ndarray:
+    """Index of the first vertex where each CCW polygon fails to be weakly convex, else −1.
+
+    Parameters
+    ----------
+    edge_x, edge_y, edge_length : numpy.ndarray, shape (n, B)
+        Edges of B counter-clockwise polygons of n vertices each (:func:`_edges`), the
+        polygon index last.
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (B,)
+
+    Notes
+    -----
     A vertex fails when it turns clockwise by more than the tolerance, or when the boundary
     doubles back on itself (a collinear reversal, turn angle π). A polygon whose vertices all
     turn left but whose boundary winds around more than once (a star polygon) fails at the
-    vertex where the accumulated turning first exceeds 2π.
+    vertex where the accumulated turning first exceeds 2π. The accumulated turning (arctan2
+    of every turn) is computed only for the polygons that do not turn strictly left at every
+    vertex with their edge direction passing the +x direction exactly once: those wind once.
     """
-    cross, dot, lengths = _turn_cross_and_dot(vertices)
-    tolerance = CONVEXITY_TOLERANCE * lengths
+    incoming_x, incoming_y = _previous(edge_x), _previous(edge_y)
+    cross = incoming_x * edge_y - incoming_y * edge_x
+    # 0.0 + …: a turn at a zero-length edge has dot = +0, so that arctan2(0, dot) = 0
+    dot = 0.0 + incoming_x * edge_x + incoming_y * edge_y
+    tolerance = CONVEXITY_TOLERANCE * _previous(edge_length) * edge_length
     bad = (cross < -tolerance) | ((np.abs(cross) <= tolerance) & (dot < 0.0))
-    if bad.any():
-        return int(np.argmax(bad))
-    accumulated_turning = np.cumsum(np.arctan2(cross, dot))
-    over_one_turn = accumulated_turning > 2.0 * math.pi + 1e-9
-    if over_one_turn.any():
-        return int(np.argmax(over_one_turn))
-    return None
+    first = np.where(bad.any(axis=0), np.argmax(bad, axis=0), -1)
+    # Every turn strictly left (by less than π): the edge direction passes +x once per turn
+    # of winding, each time from y < 0 to y ≥ 0; exactly once means it winds once.
+    winds_once = (cross > 0.0).all(axis=0) & (
+        np.count_nonzero((incoming_y < 0.0) & (edge_y >= 0.0), axis=0) == 1)
+    winding_check = np.flatnonzero((first < 0) & ~winds_once)
+    if len(winding_check):
+        turning = np.cumsum(np.arctan2(cross[:, winding_check], dot[:, winding_check]), axis=0)
+        over_one_turn = turning > 2.0 * math.pi + 1e-9
+        first[winding_check] = np.where(over_one_turn.any(axis=0), np.argmax(over_one_turn, axis=0), -1)
+    return first
+
+
+def _first_reflex_vertex(vertices: np.ndarray) -> int | None:
+    """Index of the first vertex where a CCW polygon (n, 2) fails to be weakly convex, else
+    None (see :func:`_first_reflex_vertices`)."""
+    index = int(_first_reflex_vertices(*_edges(vertices[:, :1], vertices[:, 1:]))[0])
+    return None if index < 0 else index
 
 
 def is_counter_clockwise(vertices) -> bool:
@@ -233,29 +262,58 @@ def validate_convex_polygon(vertices, name: str = "polygon") -> np.ndarray:
         area, clockwise order, not convex (naming the reflex vertex).
     """
     array = _as_vertex_array(vertices, name)
-    if len(array) < 3:
-        raise ValueError(f"{name} has fewer than 3 vertices ({len(array)})")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} contains NaN or infinite coordinates")
-    extent = float(np.ptp(array, axis=0).max())
-    step = _next_vertices(array) - array
-    step_length = np.hypot(step[:, 0], step[:, 1])
-    repeated = step_length <= LENGTH_TOLERANCE * extent
-    if repeated.any():
-        index = int(np.argmax(repeated))
-        raise ValueError(
-            f"{name} has a repeated vertex {(index + 1) % len(array)} "
-            f"(equal to vertex {index})"
-        )
-    area = signed_area(array)
-    if area == 0.0:
-        raise ValueError(f"{name} has zero area (all vertices collinear)")
-    if area < 0.0:
-        raise ValueError(f"{name} is clockwise (signed area {area:.6g} < 0)")
-    reflex = _first_reflex_vertex(array)
-    if reflex is not None:
-        raise ValueError(f"{name} is not convex (reflex vertex {reflex})")
+    validate_convex_polygons(array[:, :1], array[:, 1:], lambda index: name)
     return array
+
+
+def validate_convex_polygons(x: np.ndarray, y: np.ndarray, name_of) -> None:
+    """Check B polygons of n vertices each at once, as :func:`validate_convex_polygon` does.
+
+    Parameters
+    ----------
+    x, y : numpy.ndarray, shape (n, B), float64
+        Vertex coordinates, the polygon index last (the layout of
+        :class:`refdem.packed_polygons.PackedPolygons` with equal vertex counts).
+    name_of : callable
+        ``name_of(b)`` is how polygon b is called in the error message, e.g.
+        ``lambda b: f"polygons_q[{b}]"``.
+
+    Raises
+    ------
+    ValueError
+        For the first invalid polygon (lowest b), with the message of
+        :func:`validate_convex_polygon`.
+    """
+    vertex_count, count = x.shape
+    if count == 0:
+        return
+    if vertex_count < 3:
+        raise ValueError(f"{name_of(0)} has fewer than 3 vertices ({vertex_count})")
+    finite = np.isfinite(x).all(axis=0) & np.isfinite(y).all(axis=0)
+    with np.errstate(invalid="ignore", over="ignore"):
+        extent = np.maximum(x.max(axis=0) - x.min(axis=0), y.max(axis=0) - y.min(axis=0))
+        edge_x, edge_y, edge_length = _edges(x, y)
+        repeated = edge_length <= LENGTH_TOLERANCE * extent
+        relative_x, relative_y = x - x[0], y - y[0]
+        following_x = np.concatenate((relative_x[1:], relative_x[:1]))
+        following_y = np.concatenate((relative_y[1:], relative_y[:1]))
+        area = 0.5 * (relative_x * following_y - following_x * relative_y).sum(axis=0)
+        reflex = _first_reflex_vertices(edge_x, edge_y, edge_length)
+    invalid = ~finite | repeated.any(axis=0) | ~(area > 0.0) | (reflex >= 0)
+    if not invalid.any():
+        return
+    index = int(np.argmax(invalid))
+    name = name_of(index)
+    if not finite[index]:
+        raise ValueError(f"{name} contains NaN or infinite coordinates")
+    if repeated[:, index].any():
+        vertex = int(np.argmax(repeated[:, index]))
+        raise ValueError(f"{name} has a repeated vertex {(vertex + 1) % vertex_count} (equal to vertex {vertex})")
+    if area[index] == 0.0:
+        raise ValueError(f"{name} has zero area (all vertices collinear)")
+    if area[index] < 0.0:
+        raise ValueError(f"{name} is clockwise (signed area {area[index]:.6g} < 0)")
+    raise ValueError(f"{name} is not convex (reflex vertex {int(reflex[index])})")
 
 
 @dataclass(frozen=True)
@@ -627,14 +685,16 @@ def overlap(polygon_p, polygon_q) -> Overlap:
     )
 
 
-def overlap_many(polygons_p, polygons_q):
+def overlap_many(polygons_p, polygons_q, with_points: bool = True):
     """Overlaps of many pairs at once: forwards to :func:`refdem.overlap_batch.overlap_many`.
 
     Parameters
     ----------
-    polygons_p, polygons_q : sequence of array_like, each of shape (n_i, 2)
+    polygons_p, polygons_q : sequence of array_like, each of shape (n_i, 2), or (B, n, 2)
         Equal-length sequences of convex CCW polygons; pair b is (polygons_p[b],
-        polygons_q[b]).
+        polygons_q[b]). Equal vertex counts take the fast path (array validation and packing).
+    with_points : bool
+        Also compute the outline intersection points and the chord midpoint.
 
     Returns
     -------
@@ -643,4 +703,4 @@ def overlap_many(polygons_p, polygons_q):
     """
     from refdem import overlap_batch
 
-    return overlap_batch.overlap_many(polygons_p, polygons_q)
+    return overlap_batch.overlap_many(polygons_p, polygons_q, with_points=with_points)

@@ -54,7 +54,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from refdem.geometry import validate_convex_polygon
+from refdem.geometry import validate_convex_polygon, validate_convex_polygons
 from refdem.packed_polygons import PackedPolygons
 
 #: Relative distance below which a vertex is taken to lie on an edge line (× scale s).
@@ -925,24 +925,31 @@ def _outline_points(
     return point_count, np.ascontiguousarray(points), chord_midpoint
 
 
-def overlap_many(polygons_p: Sequence[np.ndarray], polygons_q: Sequence[np.ndarray]) -> OverlapBatch:
-    """Validated overlap of the pairs (polygons_p[b], polygons_q[b]), with outline points.
+def overlap_many(
+    polygons_p: Sequence[np.ndarray], polygons_q: Sequence[np.ndarray], with_points: bool = True
+) -> OverlapBatch:
+    """Validated overlap of the pairs (polygons_p[b], polygons_q[b]).
 
     Parameters
     ----------
-    polygons_p, polygons_q : sequences of array_like, each (n, 2)
-        Convex counter-clockwise polygons in world coordinates, paired by index.
+    polygons_p, polygons_q : sequences of array_like, each (n, 2), or arrays (B, n, 2)
+        Convex counter-clockwise polygons in world coordinates, paired by index. When all
+        polygons of a sequence have the same vertex count, it is validated and packed with
+        array operations (no Python loop per polygon); otherwise polygon by polygon.
+    with_points : bool
+        Also compute the outline intersection points and the chord midpoint (about four
+        times the cost of the other fields); ``False`` leaves them None.
 
     Returns
     -------
     OverlapBatch
-        ``overlap_packed(..., with_points=True)`` of the packed pairs.
+        ``overlap_packed(..., with_points=with_points)`` of the packed pairs.
 
     Raises
     ------
     ValueError
         If the sequences differ in length or are empty, or a polygon is invalid; the message
-        names it, e.g. "polygons_q[17] is clockwise".
+        names the first invalid one, e.g. "polygons_q[17] is clockwise".
     """
     if len(polygons_p) != len(polygons_q):
         raise ValueError(
@@ -950,10 +957,22 @@ def overlap_many(polygons_p: Sequence[np.ndarray], polygons_q: Sequence[np.ndarr
         )
     if len(polygons_p) == 0:
         raise ValueError("polygons_p and polygons_q are empty: need at least one pair")
-    checked_p = [validate_convex_polygon(polygon, f"polygons_p[{i}]") for i, polygon in enumerate(polygons_p)]
-    checked_q = [validate_convex_polygon(polygon, f"polygons_q[{i}]") for i, polygon in enumerate(polygons_q)]
     return overlap_packed(
-        PackedPolygons.from_polygons(checked_p),
-        PackedPolygons.from_polygons(checked_q),
-        with_points=True,
+        _validated_packing(polygons_p, "polygons_p"),
+        _validated_packing(polygons_q, "polygons_q"),
+        with_points=with_points,
     )
+
+
+def _validated_packing(polygons, name: str) -> PackedPolygons:
+    """Validate and pack a sequence of polygons; ValueError naming ``name[b]`` if one is invalid."""
+    try:
+        stacked = np.asarray(polygons, dtype=np.float64)
+    except (TypeError, ValueError):  # ragged vertex counts, or not numbers
+        stacked = None
+    if stacked is None or stacked.ndim != 3 or stacked.shape[2] != 2:
+        checked = [validate_convex_polygon(polygon, f"{name}[{index}]") for index, polygon in enumerate(polygons)]
+        return PackedPolygons.from_polygons(checked)
+    packed = PackedPolygons.from_stacked(stacked)
+    validate_convex_polygons(packed.x, packed.y, lambda index: f"{name}[{index}]")
+    return packed

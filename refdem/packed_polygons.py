@@ -63,6 +63,29 @@ class PackedPolygons:
             y[n:, column] = array[0, 1]
         return cls(x=x, y=y, count=count)
 
+    @classmethod
+    def from_stacked(cls, vertices: np.ndarray) -> "PackedPolygons":
+        """Pack M polygons of n vertices each, given as one array (no copy per polygon).
+
+        Parameters
+        ----------
+        vertices : ndarray, shape (M, n, 2)
+            Counter-clockwise convex polygons (not validated).
+
+        Returns
+        -------
+        PackedPolygons
+            With n rows and M columns, ``count`` all n.
+        """
+        vertices = np.asarray(vertices, dtype=np.float64)
+        if vertices.ndim != 3 or vertices.shape[2] != 2 or vertices.shape[0] == 0 or vertices.shape[1] == 0:
+            raise ValueError(f"vertices must have shape (M, n, 2) with M, n >= 1, got {vertices.shape}")
+        return cls(
+            x=np.ascontiguousarray(vertices[:, :, 0].T),
+            y=np.ascontiguousarray(vertices[:, :, 1].T),
+            count=np.full(vertices.shape[0], vertices.shape[1], dtype=np.int64),
+        )
+
     def take(self, indices: np.ndarray) -> "PackedPolygons":
         """Gather the polygons ``indices`` (shape (K,)) into a new PackedPolygons with K columns."""
         return PackedPolygons(

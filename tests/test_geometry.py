@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import sympy
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from refdem.geometry import (
     is_convex,
@@ -14,6 +15,7 @@ from refdem.geometry import (
     polygon_second_moment,
     signed_area,
     validate_convex_polygon,
+    validate_convex_polygons,
 )
 from conftest import convex_polygons
 
@@ -166,3 +168,55 @@ def test_validate_names_star_polygon_as_not_convex():
 def test_centroid_of_degenerate_polygon_raises():
     with pytest.raises(ValueError, match="zero area"):
         polygon_centroid([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
+
+
+def _defective(polygon, defect, generator):
+    """``polygon`` (n, 2) with one defect of the kinds validate_convex_polygon names."""
+    polygon = polygon.copy()
+    index = int(generator.integers(len(polygon)))
+    if defect == "clockwise":
+        return polygon[::-1].copy()
+    if defect == "repeated":
+        polygon[index] = polygon[index - 1]
+    elif defect == "non_finite":
+        polygon[index, int(generator.integers(2))] = [np.nan, np.inf, -np.inf][int(generator.integers(3))]
+    elif defect == "reflex":
+        centre = polygon.mean(axis=0)
+        polygon[index] = centre + 0.2 * (polygon[index] - centre)
+    elif defect == "collinear":
+        polygon[:, 1] = 0.0
+    elif defect == "star" and len(polygon) % 2 == 1 and len(polygon) >= 5:
+        polygon = polygon[np.r_[0:len(polygon):2, 1:len(polygon):2]]
+    return polygon
+
+
+DEFECTS = ("none", "clockwise", "repeated", "non_finite", "reflex", "collinear", "star")
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 13), st.integers(1, 12))
+def test_batch_validation_names_the_first_invalid_polygon_as_one_by_one(seed, vertex_count, count):
+    # validate_convex_polygons on (n, B) arrays gives the message validate_convex_polygon
+    # gives for the first polygon it rejects, and passes exactly when every polygon passes.
+    generator = np.random.default_rng(seed)
+    polygons = []
+    for _ in range(count):
+        angles = np.sort(generator.uniform(0.0, 2.0 * np.pi, vertex_count))
+        regular = np.stack([np.cos(angles), np.sin(angles)], axis=1) * generator.uniform(1e-3, 10.0)
+        defect = DEFECTS[int(generator.integers(len(DEFECTS)))] if generator.random() < 0.3 else "none"
+        polygons.append(_defective(regular + generator.uniform(-1e3, 1e3, 2), defect, generator))
+    expected = None
+    for index, polygon in enumerate(polygons):
+        try:
+            validate_convex_polygon(polygon, f"polygons[{index}]")
+        except ValueError as error:
+            expected = str(error)
+            break
+    stacked = np.array(polygons)
+    try:
+        validate_convex_polygons(np.ascontiguousarray(stacked[:, :, 0].T), np.ascontiguousarray(stacked[:, :, 1].T),
+                                 lambda index: f"polygons[{index}]")
+        message = None
+    except ValueError as error:
+        message = str(error)
+    assert message == expected

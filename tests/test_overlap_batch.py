@@ -607,3 +607,48 @@ def test_nearly_parallel_edges_keep_area_and_centroid():
             centroid = np.array([float(v) for v in exact.centroid])
             centroid_bound = bound.coordinate(centroid) + RELATIVE * bound.scale**3 / float(exact.area)
             assert np.abs(batch.centroid[index] - centroid).max() <= centroid_bound
+
+
+def _dodecagon_pairs(count, seed=5):
+    generator = np.random.default_rng(seed)
+    theta = 2.0 * np.pi * np.arange(12) / 12.0
+    polygons_p, polygons_q = [], []
+    for _ in range(count):
+        a, b = generator.uniform(0.5, 1.5, 2)
+        shape = np.stack([a * np.cos(theta), b * np.sin(theta)], axis=1)
+        polygons_p.append(shape + generator.uniform(-1.0, 1.0, 2))
+        polygons_q.append(0.9 * shape + generator.uniform(-1.0, 1.0, 2))
+    return polygons_p, polygons_q
+
+
+def test_overlap_many_with_equal_vertex_counts_equals_the_packed_kernel():
+    # The array path (one validation and packing for all polygons) gives exactly the kernel's
+    # result on the same polygons packed one by one; so does an (B, n, 2) array argument.
+    polygons_p, polygons_q = _dodecagon_pairs(40)
+    expected = overlap_packed(PackedPolygons.from_polygons(polygons_p), PackedPolygons.from_polygons(polygons_q),
+                              with_points=True)
+    assert expected.area.max() > 0.0 and (expected.area == 0.0).any()
+    for batch in (overlap_many(polygons_p, polygons_q), overlap_many(np.array(polygons_p), np.array(polygons_q))):
+        for field in ("area", "centroid", "area_gradient", "area_rate_moment", "normal", "chord_length",
+                      "chord_midpoint", "point_count", "points"):
+            np.testing.assert_array_equal(getattr(batch, field), getattr(expected, field), err_msg=field)
+
+
+def test_overlap_many_without_points_leaves_them_out():
+    polygons_p, polygons_q = _dodecagon_pairs(5)
+    with_points = overlap_many(polygons_p, polygons_q)
+    without = overlap_many(polygons_p, polygons_q, with_points=False)
+    assert without.points is None and without.point_count is None and without.chord_midpoint is None
+    for field in ("area", "centroid", "area_gradient", "area_rate_moment", "normal", "chord_length"):
+        np.testing.assert_array_equal(getattr(without, field), getattr(with_points, field), err_msg=field)
+
+
+@pytest.mark.parametrize("ragged", [False, True])
+def test_overlap_many_names_the_first_invalid_polygon(ragged):
+    polygons_p, polygons_q = _dodecagon_pairs(6)
+    polygons_q[4] = polygons_q[4][::-1]
+    polygons_q[5] = polygons_q[5][::-1]
+    if ragged:
+        polygons_q[0] = square(0, 0, 1, 1)
+    with pytest.raises(ValueError, match=r"^polygons_q\[4\] is clockwise"):
+        overlap_many(polygons_p, polygons_q)

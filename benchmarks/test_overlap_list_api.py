@@ -1,0 +1,72 @@
+"""Benchmark of the public list API ``refdem.geometry.overlap_many(list, list)``.
+
+The same 3000 dodecagon pairs as ``test_overlap_kernel.py`` (0.1–3 % overlap), given as two
+Python lists of (12, 2) arrays: the cost includes validating and packing every polygon. The
+batched kernel on pre-packed polygons is timed in the same run, next to it, so that the
+ratio list API / kernel does not depend on the load of the machine.
+
+Run with ``python -m pytest benchmarks/test_overlap_list_api.py --benchmark-enable -s`` or
+``python benchmarks/test_overlap_list_api.py`` (prints µs per pair; run it from the
+repository root with ``PYTHONPATH=.`` so that this checkout's refdem is the one imported).
+"""
+
+from __future__ import annotations
+
+import statistics
+
+import numpy as np
+
+from refdem.geometry import overlap_many
+from refdem.overlap_batch import overlap_packed
+from refdem.packed_polygons import PackedPolygons
+from test_overlap_kernel import PAIR_COUNT, dodecagon_pairs, make_dodecagon_pairs, seconds  # noqa: F401 (fixture)
+
+#: Median ratio list API (without points) / kernel on packed polygons, measured on the
+#: development machine (2 shared cores); the gate allows 1.5 times as much for the noise.
+MEASURED_RATIO = 1.9
+RATIO_MARGIN = 1.5
+
+
+def test_overlap_many_list_api(benchmark, dodecagon_pairs):
+    polygons_p, polygons_q, _, _ = dodecagon_pairs
+    result = benchmark(overlap_many, polygons_p, polygons_q, with_points=False)
+    benchmark.extra_info["pairs"] = PAIR_COUNT
+    assert np.all(result.area > 0.0)
+
+
+def test_overlap_many_list_api_with_points(benchmark, dodecagon_pairs):
+    polygons_p, polygons_q, _, _ = dodecagon_pairs
+    result = benchmark(overlap_many, polygons_p, polygons_q)
+    benchmark.extra_info["pairs"] = PAIR_COUNT
+    assert np.all(result.point_count == 2)
+
+
+def measure(dodecagon_pairs, repetitions: int = 15) -> dict:
+    """µs per pair of the list API (without and with points) and of the kernel on packed
+    polygons, interleaved in one run; the best of the repetitions, and the median ratio."""
+    polygons_p, polygons_q, packed_p, packed_q = dodecagon_pairs
+    kernel, listed, listed_points = [], [], []
+    for _ in range(repetitions):
+        kernel.append(seconds(lambda: overlap_packed(packed_p, packed_q)) / PAIR_COUNT)
+        listed.append(seconds(lambda: overlap_many(polygons_p, polygons_q, with_points=False)) / PAIR_COUNT)
+        listed_points.append(seconds(lambda: overlap_many(polygons_p, polygons_q)) / PAIR_COUNT)
+    return {
+        "kernel_us_per_pair": 1e6 * min(kernel),
+        "list_api_us_per_pair": 1e6 * min(listed),
+        "list_api_with_points_us_per_pair": 1e6 * min(listed_points),
+        "list_api_over_kernel": statistics.median(a / b for a, b in zip(listed, kernel)),
+    }
+
+
+def test_list_api_gate(dodecagon_pairs):
+    """Validation and packing must stay a fraction of the kernel's own cost."""
+    figures = measure(dodecagon_pairs)
+    print("\n" + ", ".join(f"{name} {value:.2f}" for name, value in figures.items()))
+    assert figures["list_api_over_kernel"] <= RATIO_MARGIN * MEASURED_RATIO, figures
+
+
+if __name__ == "__main__":
+    polygons_p, polygons_q = make_dodecagon_pairs()
+    pairs = (polygons_p, polygons_q, PackedPolygons.from_polygons(polygons_p), PackedPolygons.from_polygons(polygons_q))
+    for name, value in measure(pairs).items():
+        print(f"{name}: {value:.2f}")

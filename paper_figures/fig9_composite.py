@@ -1,12 +1,12 @@
 """Paper Fig. 9: solid dodecagons with Young's modulus Y and 2Y, and the same shapes as
 composites of four convex monomers (c-0 %) with the characteristic length of the cluster and
-of the monomer (SPEC §4), elongation 1.0."""
+of the monomer (docs/model.md#contact-law), elongation 1.0."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
 
 PANEL_COUNT = 1
 

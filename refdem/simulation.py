@@ -1,6 +1,6 @@
 """The step loop: predict, detect contacts, evaluate the listed effects, correct, observe.
 
-One step (SPEC §4, DESIGN "the shape of the system")::
+One step (docs/model.md#time-integration)::
 
     Gear predictor (free bodies) and kinematic update (driven bodies)
       → world monomers → contacts (vectorised or plain engine)
@@ -21,13 +21,17 @@ import numpy as np
 
 from refdem.detection import Contacts, detect_plain, detect_vectorized
 from refdem.forces import ContactResult, contact_forces, contact_powers
-from refdem.history import ContactMemory, pair_keys
+from refdem.contact_memory import ContactMemory, pair_keys
 from refdem.kinematics import world_points, world_polygons
 from refdem.model import Model, build_model
 from refdem.scene import Scene
 from refdem.state import Ledger, State
 
 ENGINES = ("vectorized", "plain", "compiled")
+"""Engines of :class:`Simulation`, the one list that the command line and the checks offer."""
+DEFAULT_ENGINE = "vectorized"
+"""The engine of a :class:`Simulation` unless it is given; ``"plain"`` is the readable oracle,
+``"compiled"`` the fastest (biaxial runs, sweeps and figures use :func:`preferred_engine`)."""
 CONTACT_EFFECTS = frozenset({"normal_elastic", "normal_damping", "friction"})
 
 
@@ -92,7 +96,7 @@ class Simulation:
     >>> simulation.state.position, simulation.energy()                           # doctest: +SKIP
     """
 
-    def __init__(self, scene: Scene, engine: str = "vectorized"):
+    def __init__(self, scene: Scene, engine: str = DEFAULT_ENGINE):
         if engine not in ENGINES:
             raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
         self.scene = scene
@@ -427,7 +431,7 @@ class Simulation:
             )
 
 
-def simulate(scene: Scene, steps: int, engine: str = "vectorized") -> Simulation:
+def simulate(scene: Scene, steps: int, engine: str = DEFAULT_ENGINE) -> Simulation:
     """Build a simulation of ``scene`` and run it ``steps`` steps (convenience for tests)."""
     simulation = Simulation(scene, engine=engine)
     simulation.run(steps=steps)

@@ -6,12 +6,12 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from refdem.history import ContactMemory
+from refdem.contact_memory import ContactMemory
 
 
 @dataclass(frozen=True)
 class Ledger:
-    """Integrated energy terms [J] (SPEC: energy ledger; issue "energy ledger").
+    """Integrated energy terms [J] (docs/model.md#energy-ledger).
 
     Attributes
     ----------

@@ -2,7 +2,7 @@
 
 Three implementations of one law: the compiled overlap kernel (the plain overlap's algorithm
 with a fast path for generic pairs) must agree with :func:`refdem.geometry.overlap` pair by
-pair to the overlap conventions' bound (1e-12 of the pair scale, see ``test_clip.Tolerance``),
+pair to the overlap conventions' bound (1e-12 of the pair scale, see ``test_overlap_batch.Tolerance``),
 and the compiled engine with the vectorised engine step by step: the same contact pairs in
 the same order, the same forces at the same state, the same trajectory.
 """
@@ -15,10 +15,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import random_convex_polygon
-from test_clip import CATALOGUE, RELATIVE, TRANSFORMS, tolerance_for, transformed_catalogue
+from test_overlap_batch import CATALOGUE, RELATIVE, TRANSFORMS, tolerance_for, transformed_catalogue
 from test_engines_agree import BOX_WIDTH, pile
 from refdem.biaxial import BiaxialCell, cell_scene
-from refdem.clip import PackedPolygons
+from refdem.packed_polygons import PackedPolygons
 from refdem.compiled.overlap import overlap_pairs
 from refdem.geometry import overlap, polygon_centroid
 from refdem.scene import Scene

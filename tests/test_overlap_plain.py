@@ -1,5 +1,5 @@
 """The plain overlap ``refdem.geometry.overlap`` against exact, shapely and finite-difference
-oracles, on random pairs and on the degenerate catalogue of SPEC §6."""
+oracles, on random pairs and on the degenerate catalogue of docs/model.md#degenerate-cases."""
 
 from dataclasses import dataclass
 from fractions import Fraction
@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 
 from conftest import polygon_pairs
 from exact_clip import exact_overlap
-from refdem.geometry import Overlap, overlap, pair_scale, signed_area
+from refdem import overlap_batch
+from refdem.geometry import Overlap, overlap, overlap_many, pair_scale, signed_area
 
 EPSILON = np.finfo(float).eps
 UNIT_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
@@ -318,7 +319,7 @@ def test_area_and_centroid_match_shapely(pair):
     result = overlap(polygon_p, polygon_q)
     reference = shapely.Polygon(polygon_p).intersection(shapely.Polygon(polygon_q))
     scale = pair_scale(polygon_p, polygon_q)
-    # the brief's target accuracy for shapely (GEOS works in absolute coordinates, with
+    # the accuracy expected of shapely (GEOS works in absolute coordinates, with
     # offsets of 1e3·s it loses ~1e-13 relative)
     assert result.area == pytest.approx(reference.area, rel=1e-10, abs=1e-10 * scale**2)
     if reference.area > 1e-6 * scale**2:
@@ -400,7 +401,7 @@ def _check_translation_gradient(polygon_p, polygon_q):
         for axis in np.eye(2)
     ])
     # A is piecewise quadratic in the translation, so the central difference is exact up
-    # to the rounding of A (~ε·s²) over h: ≈ 1e-10·s, far inside the brief's 1e-6 relative
+    # to the rounding of A (~ε·s²) over h: ≈ 1e-10·s, far inside the 1e-6 relative bound
     assert np.abs(gradient - result.area_gradient).max() <= 1e-6 * result.chord_length
     # G = −L n with n = −G/L: equal up to a few ε relative
     assert np.allclose(
@@ -504,13 +505,10 @@ def test_bad_input_is_named(polygon_p, polygon_q, message):
         overlap(polygon_p, polygon_q)
 
 
-def test_overlap_many_forwards_to_clip():
-    clip = pytest.importorskip("refdem.clip", reason="refdem/clip.py (engineer B) not written yet")
+def test_overlap_many_forwards_to_batched_kernel():
     polygons_q = [UNIT_SQUARE + [0.5, 0.25], UNIT_SQUARE + [3.0, 0.0]]
-    from refdem.geometry import overlap_many
-
     batch = overlap_many([UNIT_SQUARE, UNIT_SQUARE], polygons_q)
-    expected = clip.overlap_many([UNIT_SQUARE, UNIT_SQUARE], polygons_q)
+    expected = overlap_batch.overlap_many([UNIT_SQUARE, UNIT_SQUARE], polygons_q)
     assert np.array_equal(batch.area, expected.area)
     assert batch.area[0] == pytest.approx(0.375, rel=1e-14)  # exact value, rounding only
 

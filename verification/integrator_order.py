@@ -1,4 +1,4 @@
-"""Check 7 — integrator order in contact problems (SPEC §4 table: nominal orders 2, 3, 4, 5).
+"""Check 7 — integrator order in contact problems (docs/model.md#time-integration: nominal orders 2, 3, 4, 5).
 
 The Gear orders are measured on the contact-time problem (γ = 0: the force is continuous but
 its time derivative jumps at first touch and at separation) and on the restitution problem
@@ -17,9 +17,9 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-from verification import core
-from verification.collisions import worst_restitution_error
-from verification.contact_time import GEAR_VALUES, convergence_table, fitted_orders
+from refdem.verification import core
+from refdem.verification.collisions import worst_restitution_error
+from refdem.verification.contact_time import GEAR_VALUES, convergence_table, fitted_orders
 
 RESTITUTION_FRACTIONS = {"quick": (1 / 50, 1 / 100, 1 / 200), "full": (1 / 50, 1 / 100, 1 / 200, 1 / 400)}
 DAMPING = 0.3

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from refdem.compiled import step as compiled_step
-from refdem.history import ContactMemory
+from refdem.contact_memory import ContactMemory
 from refdem.detection import Contacts
 from refdem.forces import ContactResult
 from refdem.state import State

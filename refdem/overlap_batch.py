@@ -1,7 +1,7 @@
 """Batched (vectorised) overlap of convex polygon pairs: Cyrus–Beck clipping plus Green's theorem.
 
 For B pairs (P_b, Q_b) of convex counter-clockwise polygons this module computes the overlap
-polygon O = P ∩ Q of every pair at once (SPEC §3 "overlap polygon, area gradient"; paper
+polygon O = P ∩ Q of every pair at once (docs/model.md#overlap-geometry; paper
 Fig. 1), following the shared conventions of the plain kernel ``refdem.geometry.overlap``.
 
 Method
@@ -54,7 +54,8 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from refdem.geometry import validate_convex_polygon
+from refdem.geometry import validate_convex_polygon, validate_convex_polygons
+from refdem.packed_polygons import PackedPolygons
 
 #: Relative distance below which a vertex is taken to lie on an edge line (× scale s).
 BOUNDARY_TOLERANCE = 1e-12
@@ -80,82 +81,6 @@ _TINY = 1e-300
 
 
 @dataclass(frozen=True)
-class PackedPolygons:
-    """Convex polygons padded to a common vertex count, polygon index LAST (contiguous).
-
-    Attributes
-    ----------
-    x, y : ndarray, shape (n_max, M), float64
-        Vertex coordinates, counter-clockwise. Slots ``k >= count[m]`` hold copies of vertex 0
-        of polygon m, so that padded edges have zero length and contribute nothing.
-    count : ndarray, shape (M,), int64
-        Number of real vertices of every polygon.
-    """
-
-    x: np.ndarray
-    y: np.ndarray
-    count: np.ndarray
-
-    @classmethod
-    def from_polygons(cls, polygons: Sequence[np.ndarray]) -> "PackedPolygons":
-        """Pack a sequence of (n_m, 2) vertex arrays (not validated beyond their shape).
-
-        Parameters
-        ----------
-        polygons : sequence of array_like, each of shape (n_m, 2)
-            Counter-clockwise convex polygons, n_m may differ.
-
-        Returns
-        -------
-        PackedPolygons
-            With ``n_max = max(n_m)`` rows and ``M = len(polygons)`` columns.
-        """
-        arrays = [np.asarray(polygon, dtype=np.float64) for polygon in polygons]
-        if len(arrays) == 0:
-            raise ValueError("polygons is empty: need at least one polygon to pack")
-        for index, array in enumerate(arrays):
-            if array.ndim != 2 or array.shape[1] != 2 or array.shape[0] < 1:
-                raise ValueError(
-                    f"polygons[{index}] must have shape (n, 2), got {array.shape}"
-                )
-        count = np.array([array.shape[0] for array in arrays], dtype=np.int64)
-        n_max = int(count.max())
-        x = np.empty((n_max, len(arrays)))
-        y = np.empty((n_max, len(arrays)))
-        for column, array in enumerate(arrays):
-            n = array.shape[0]
-            x[:n, column] = array[:, 0]
-            y[:n, column] = array[:, 1]
-            x[n:, column] = array[0, 0]
-            y[n:, column] = array[0, 1]
-        return cls(x=x, y=y, count=count)
-
-    def take(self, indices: np.ndarray) -> "PackedPolygons":
-        """Gather the polygons ``indices`` (shape (K,)) into a new PackedPolygons with K columns."""
-        return PackedPolygons(
-            x=np.take(self.x, indices, axis=1),
-            y=np.take(self.y, indices, axis=1),
-            count=np.take(self.count, indices),
-        )
-
-    def centroids(self) -> np.ndarray:
-        """Area centroids of all polygons, shape (M, 2) (shoelace; padded edges add zero)."""
-        x_next = np.roll(self.x, -1, axis=0)
-        y_next = np.roll(self.y, -1, axis=0)
-        reference_x = self.x[0]
-        reference_y = self.y[0]
-        ax = self.x - reference_x
-        ay = self.y - reference_y
-        bx = x_next - reference_x
-        by = y_next - reference_y
-        cross = ax * by - ay * bx
-        twice_area = cross.sum(axis=0)
-        centroid_x = (cross * (ax + bx)).sum(axis=0) / (3.0 * twice_area) + reference_x
-        centroid_y = (cross * (ay + by)).sum(axis=0) / (3.0 * twice_area) + reference_y
-        return np.stack([centroid_x, centroid_y], axis=1)
-
-
-@dataclass(frozen=True)
 class OverlapBatch:
     """Overlap of B polygon pairs (P_b, Q_b); field conventions as ``refdem.geometry.Overlap``.
 
@@ -168,7 +93,7 @@ class OverlapBatch:
     centroid : ndarray, shape (B, 2)
         Centroid F of the overlap polygon (the paper's force point, Fig. 1).
     area_gradient : ndarray, shape (B, 2)
-        G = ∇_{x_Q} A (SPEC §3); points from Q into P.
+        G = ∇_{x_Q} A (docs/model.md#overlap-geometry); points from Q into P.
     area_rate_moment : ndarray, shape (B,)
         K, so that Ȧ = U·G + Ω·K for the relative rigid motion Δv(x) = U + Ω ẑ × x (world
         coordinates, moments about the world origin).
@@ -795,7 +720,7 @@ def overlap_packed(
     Returns
     -------
     OverlapBatch
-        See its docstring; conventions of SPEC §3 and the shared overlap conventions.
+        See its docstring; conventions of docs/model.md#overlap-geometry and the shared overlap conventions.
     """
     if p.x.shape[1] != q.x.shape[1]:
         raise ValueError(f"p and q hold different numbers of polygons ({p.x.shape[1]} != {q.x.shape[1]})")
@@ -1000,24 +925,31 @@ def _outline_points(
     return point_count, np.ascontiguousarray(points), chord_midpoint
 
 
-def overlap_many(polygons_p: Sequence[np.ndarray], polygons_q: Sequence[np.ndarray]) -> OverlapBatch:
-    """Validated overlap of the pairs (polygons_p[b], polygons_q[b]), with outline points.
+def overlap_many(
+    polygons_p: Sequence[np.ndarray], polygons_q: Sequence[np.ndarray], with_points: bool = True
+) -> OverlapBatch:
+    """Validated overlap of the pairs (polygons_p[b], polygons_q[b]).
 
     Parameters
     ----------
-    polygons_p, polygons_q : sequences of array_like, each (n, 2)
-        Convex counter-clockwise polygons in world coordinates, paired by index.
+    polygons_p, polygons_q : sequences of array_like, each (n, 2), or arrays (B, n, 2)
+        Convex counter-clockwise polygons in world coordinates, paired by index. When all
+        polygons of a sequence have the same vertex count, it is validated and packed with
+        array operations (no Python loop per polygon); otherwise polygon by polygon.
+    with_points : bool
+        Also compute the outline intersection points and the chord midpoint (about four
+        times the cost of the other fields); ``False`` leaves them None.
 
     Returns
     -------
     OverlapBatch
-        ``overlap_packed(..., with_points=True)`` of the packed pairs.
+        ``overlap_packed(..., with_points=with_points)`` of the packed pairs.
 
     Raises
     ------
     ValueError
         If the sequences differ in length or are empty, or a polygon is invalid; the message
-        names it, e.g. "polygons_q[17] is clockwise".
+        names the first invalid one, e.g. "polygons_q[17] is clockwise".
     """
     if len(polygons_p) != len(polygons_q):
         raise ValueError(
@@ -1025,10 +957,22 @@ def overlap_many(polygons_p: Sequence[np.ndarray], polygons_q: Sequence[np.ndarr
         )
     if len(polygons_p) == 0:
         raise ValueError("polygons_p and polygons_q are empty: need at least one pair")
-    checked_p = [validate_convex_polygon(polygon, f"polygons_p[{i}]") for i, polygon in enumerate(polygons_p)]
-    checked_q = [validate_convex_polygon(polygon, f"polygons_q[{i}]") for i, polygon in enumerate(polygons_q)]
     return overlap_packed(
-        PackedPolygons.from_polygons(checked_p),
-        PackedPolygons.from_polygons(checked_q),
-        with_points=True,
+        _validated_packing(polygons_p, "polygons_p"),
+        _validated_packing(polygons_q, "polygons_q"),
+        with_points=with_points,
     )
+
+
+def _validated_packing(polygons, name: str) -> PackedPolygons:
+    """Validate and pack a sequence of polygons; ValueError naming ``name[b]`` if one is invalid."""
+    try:
+        stacked = np.asarray(polygons, dtype=np.float64)
+    except (TypeError, ValueError):  # ragged vertex counts, or not numbers
+        stacked = None
+    if stacked is None or stacked.ndim != 3 or stacked.shape[2] != 2:
+        checked = [validate_convex_polygon(polygon, f"{name}[{index}]") for index, polygon in enumerate(polygons)]
+        return PackedPolygons.from_polygons(checked)
+    packed = PackedPolygons.from_stacked(stacked)
+    validate_convex_polygons(packed.x, packed.y, lambda index: f"{name}[{index}]")
+    return packed

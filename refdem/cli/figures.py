@@ -21,20 +21,20 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-import tomllib
 from dataclasses import fields, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
+from refdem.scene import read_toml
 from refdem.simulation import ENGINES
 
 FIGURE_MODULES = {
-    "fig5": "paper_figures.fig5_cell",
-    "fig7": "paper_figures.fig7_elongation",
-    "fig9": "paper_figures.fig9_composite",
-    "fig10_12": "paper_figures.fig10_12_constriction",
-    "y_quarter": "paper_figures.fig_y_quarter",
-    "results": "paper_figures.results_table",
+    "fig5": "refdem.paper_figures.fig5_cell",
+    "fig7": "refdem.paper_figures.fig7_elongation",
+    "fig9": "refdem.paper_figures.fig9_composite",
+    "fig10_12": "refdem.paper_figures.fig10_12_constriction",
+    "y_quarter": "refdem.paper_figures.fig_y_quarter",
+    "results": "refdem.paper_figures.results_table",
 }
 """Figure name (``--only``) -> module with ``compute(config)``, ``plot(data, ax)``, ``write(config)``."""
 
@@ -61,7 +61,7 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     ``seeds`` (default: the base cell's seed) are the seeds of the results table; the
     figures show the base cell's seed.
     """
-    from paper_figures.biaxial_runs import base_cell, run_variants
+    from refdem.paper_figures.biaxial_runs import base_cell, run_variants
 
     unknown = [name for name in names if name not in FIGURE_MODULES]
     if unknown:
@@ -83,14 +83,11 @@ def load_sweep(path: str | Path) -> list[BiaxialCell]:
     Raises
     ------
     ValueError
-        On a missing or empty ``runs`` list, any other top-level key, a key that is not a
-        BiaxialCell field (naming the run and the key), or a bad value.
+        On a missing, unreadable or malformed file, a missing or empty ``runs`` list, any
+        other top-level key, a key that is not a BiaxialCell field (naming the run and the
+        key), or a bad value.
     """
-    with open(path, "rb") as stream:
-        try:
-            document = tomllib.load(stream)
-        except tomllib.TOMLDecodeError as error:
-            raise ValueError(f"{path}: not valid TOML: {error}") from None
+    document = read_toml(path, "sweep file")
     extra = sorted(set(document) - {"runs"})
     if extra:
         raise ValueError(f"{path}: unknown top-level key(s) {extra}; a sweep has only [[runs]] tables")
@@ -122,8 +119,8 @@ def _command_figures(arguments) -> int:
 
 
 def _command_sweep(arguments) -> int:
-    from paper_figures import sweep_report
-    from paper_figures.biaxial_runs import run_variants
+    from refdem.paper_figures import sweep_report
+    from refdem.paper_figures.biaxial_runs import run_variants
 
     cells = load_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")

@@ -19,9 +19,15 @@ from refdem.runner import RunInterrupted
 QUICK_CELL = BiaxialCell(particles=150, max_strain=0.06, output_every=200, max_settle_time=1.5)
 """The embedded default scene: 150 dodecagons, compressed to 6 % strain."""
 
+CELL_FIELD_OPTIONS = ("particles", "elongation", "constriction", "monomers", "characteristic_length",
+                      "youngs_modulus", "seed", "max_strain", "lid_speed")
+"""Options of :func:`add_biaxial_arguments` that replace a BiaxialCell field of the same name."""
+CELL_OPTIONS = CELL_FIELD_OPTIONS + ("paper",)
+"""Every option of :func:`add_biaxial_arguments` (attribute names)."""
+
 
 def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("biaxial cell (with scene 'biaxial')")
+    group = parser.add_argument_group("biaxial cell (with 'biaxial' or a [biaxial_cell] file)")
     group.add_argument("--particles", type=int, help="number of particles (paper: 1400)")
     group.add_argument("--elongation", type=float, help="1.0, 1.4, 1.8 in the paper")
     group.add_argument("--constriction", type=float, help="0, 0.15, 0.2, 0.3 in the paper")
@@ -31,7 +37,7 @@ def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--seed", type=int)
     group.add_argument("--max-strain", type=float, help="stop at this lid strain")
     group.add_argument("--lid-speed", type=float, help="[m/s], paper 0.01")
-    group.add_argument("--paper", action="store_true",
+    group.add_argument("--paper", action="store_true", default=None,
                        help="start from the paper's cell (1400 particles, sample every 1000 steps, "
                             "10 %% strain) instead of the quick cell")
 
@@ -40,15 +46,12 @@ def cell_from_arguments(arguments, base: BiaxialCell | None = None) -> BiaxialCe
     """The quick (or, with ``--paper``, the paper's) cell with every option the user gave
     replaced; ValueError on bad values."""
     changes = {
-        name: getattr(arguments, name)
-        for name in ("particles", "elongation", "constriction", "monomers", "characteristic_length",
-                     "youngs_modulus", "seed", "max_strain", "lid_speed")
-        if getattr(arguments, name, None) is not None
+        name: getattr(arguments, name) for name in CELL_FIELD_OPTIONS if getattr(arguments, name, None) is not None
     }
     if changes.get("constriction", 0) and "monomers" not in changes:
         changes["monomers"] = 4
     if base is None:
-        base = BiaxialCell() if getattr(arguments, "paper", False) else QUICK_CELL
+        base = BiaxialCell() if getattr(arguments, "paper", None) else QUICK_CELL
     return replace(base, **changes)
 
 

@@ -17,8 +17,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from refdem.biaxial_cli import add_biaxial_arguments, cell_from_table, run_biaxial
+from refdem.biaxial_cli import CELL_OPTIONS, add_biaxial_arguments, cell_from_table, run_biaxial
+from refdem.cli_options import refuse_given
 from refdem.scene import Scene, SceneError, read_toml
+
+NOT_FOR_BIAXIAL = ("steps", "until", "engine")
+"""Options of ``refdem run`` that a biaxial cell refuses: its run length is set by the protocol
+(preparation until the packing settles, compression to ``--max-strain``)."""
 
 
 def _command_shapes(arguments) -> int:
@@ -33,15 +38,21 @@ def _command_run(arguments) -> int:
     from refdem.runner import RunInterrupted, run_with_output
     from refdem.simulation import Simulation, SimulationError
 
+    biaxial_refusal = ("not used by a biaxial run (it prepares until the packing settles, then compresses "
+                       "to --max-strain, with the vectorized engine)")
     if arguments.scene == "biaxial":
+        refuse_given(arguments, NOT_FOR_BIAXIAL, biaxial_refusal)
         return run_biaxial(arguments)
     data = read_toml(arguments.scene)
     if "biaxial_cell" in data:
         if set(data) != {"biaxial_cell"}:
             raise SceneError(f"{arguments.scene}: a biaxial cell file holds only the table [biaxial_cell]")
+        refuse_given(arguments, NOT_FOR_BIAXIAL, biaxial_refusal)
+        refuse_given(arguments, ("paper",), f"not used with {arguments.scene}, which gives the cell to start from")
         return run_biaxial(arguments, cell_from_table(data["biaxial_cell"]))
+    refuse_given(arguments, CELL_OPTIONS, "used only with 'biaxial' or a [biaxial_cell] file")
     scene = Scene.from_dict(data)
-    simulation = Simulation(scene, engine=arguments.engine)
+    simulation = Simulation(scene, engine=arguments.engine or "vectorized")
     steps = arguments.steps or scene.output.steps
     duration = arguments.until or scene.output.duration
     if not steps and duration:
@@ -75,10 +86,11 @@ def build_parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run a TOML scene, or 'biaxial' for the paper's test")
     run.add_argument("scene", help="a scene file (TOML) or 'biaxial'")
     run.add_argument("--out", default=None, help="output folder (default: run-<scene name>)")
-    run.add_argument("--engine", choices=("vectorized", "plain"), default="vectorized")
-    run.add_argument("--resume", action="store_true", help="continue from the checkpoint in --out")
-    run.add_argument("--steps", type=_positive_int, default=0, help="number of steps (total)")
-    run.add_argument("--until", type=_positive_float, default=0.0, help="simulated time [s]")
+    run.add_argument("--engine", choices=("vectorized", "plain"), help="default vectorized (scene files only)")
+    run.add_argument("--resume", action="store_true",
+                     help="continue from the checkpoint in --out (a biaxial run always does)")
+    run.add_argument("--steps", type=_positive_int, help="number of steps (total; scene files only)")
+    run.add_argument("--until", type=_positive_float, help="simulated time [s] (scene files only)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     add_biaxial_arguments(run)
     run.set_defaults(handler=_command_run)
@@ -111,7 +123,7 @@ def _positive_float(text: str) -> float:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     arguments = parser.parse_args(argv)
-    if getattr(arguments, "out", "") is None:
+    if arguments.command == "run" and arguments.out is None:
         arguments.out = f"run-{Path(arguments.scene).stem}"
     try:
         return arguments.handler(arguments)

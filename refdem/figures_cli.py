@@ -26,6 +26,7 @@ from dataclasses import fields, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
+from refdem.cli_options import refuse_given
 
 FIGURE_MODULES = {
     "fig5": "paper_figures.fig5_cell",
@@ -38,6 +39,7 @@ FIGURE_MODULES = {
 """Figure name (``--only``) -> module with ``compute(config)``, ``plot(data, ax)``, ``write(config)``."""
 
 CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
+DEFAULT_WORKERS = 2
 
 
 def _figure_module(name: str):
@@ -111,9 +113,13 @@ def load_sweep(path: str | Path) -> list[BiaxialCell]:
 def _command_figures(arguments) -> int:
     mode = "full" if arguments.full else "quick"
     names = arguments.only or list(FIGURE_MODULES)
+    if "results" not in names:
+        refuse_given(arguments, ("seeds",), "used only by the results table; add 'results' to --only")
+    _refuse_workers_with_scheduler(arguments)
     out_dir = Path(arguments.out or f"figures-{mode}")
     started = time.perf_counter()
-    for path in run_figures(names, mode, out_dir, arguments.workers, arguments.scheduler, arguments.seeds):
+    for path in run_figures(names, mode, out_dir, arguments.workers or DEFAULT_WORKERS, arguments.scheduler,
+                            arguments.seeds):
         print(path)
     print(f"[refdem] figures ({mode}) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
     return 0
@@ -123,10 +129,12 @@ def _command_sweep(arguments) -> int:
     from paper_figures import sweep_report
     from paper_figures.biaxial_runs import run_variants
 
+    _refuse_workers_with_scheduler(arguments)
     cells = load_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")
     started = time.perf_counter()
-    for label, folder in run_variants(cells, out_dir, arguments.workers, arguments.scheduler).items():
+    workers = arguments.workers or DEFAULT_WORKERS
+    for label, folder in run_variants(cells, out_dir, workers, arguments.scheduler).items():
         print(f"{label}\t{folder}")
     for path in sweep_report.write(cells, out_dir, f"Sweep {Path(arguments.sweep).name}"):
         print(path)
@@ -141,8 +149,13 @@ def _workers(text: str) -> int:
     return value
 
 
+def _refuse_workers_with_scheduler(arguments) -> None:
+    if arguments.scheduler is not None:
+        refuse_given(arguments, ("workers",), "not used with --scheduler (the cluster's workers run the cells)")
+
+
 def _add_execution_arguments(parser) -> None:
-    parser.add_argument("--workers", type=_workers, default=2, help="local worker processes (default 2)")
+    parser.add_argument("--workers", type=_workers, help=f"local worker processes (default {DEFAULT_WORKERS})")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT")
 
 

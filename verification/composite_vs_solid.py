@@ -46,11 +46,7 @@ relative per step; ~1e3 steps of a collision amplify it to ≲1e-12; 1e-9 leaves
 
 
 def shape(monomers: int) -> dict:
-    """The solid dodecagon, or the c-0 % cluster given as explicit monomers.
-
-    (``{dodecagon = [a, b], monomers = 4}`` is refused by the scene parser at the time of
-    writing, which takes the option ``monomers`` for the shape kind of the same name.)
-    """
+    """The solid dodecagon, or the c-0 % cluster given as explicit monomers."""
     if monomers == 1:
         return {"dodecagon": list(HALF_AXES)}
     pieces = shapes.constricted_monomers(*HALF_AXES, 0.0, monomers=monomers)

@@ -223,15 +223,21 @@ def run_curves(config: dict | None, cells: dict) -> dict:
 
 
 def plot_curves(curves: dict, stress_ax, volume_ax=None) -> None:
-    """sigma1 vs aligned eps1 [%] (and the cell volume vs eps1) of named curves."""
+    """sigma1 vs aligned eps1 [%] (and the cell volume relative to its start vs eps1) of named curves.
+
+    The volume is divided by its value at the start of the compression: the particle areas
+    differ between shape variants (by about 20 % between c-0 % and c-30 %), so absolute
+    volumes would set the curves apart by the particles' area, not by how the cells dilate.
+    """
     for name, curve in curves.items():
         line, = stress_ax.plot(100 * curve.aligned_strain, curve.sigma1, label=name, linewidth=1.2)
         if volume_ax is not None:
-            volume_ax.plot(100 * curve.aligned_strain, curve.volume, color=line.get_color(), linewidth=1.2)
+            volume_ax.plot(100 * curve.aligned_strain, curve.volume / curve.volume[0], color=line.get_color(),
+                           linewidth=1.2)
     stress_ax.set_ylabel("σ1 at the lid [N/m]")
     stress_ax.legend(fontsize=8)
     if volume_ax is not None:
-        volume_ax.set_ylabel("cell volume (area) [m²]")
+        volume_ax.set_ylabel("cell volume / start volume")
         volume_ax.set_xlabel("strain ε1 [%] (aligned on the linear regime)")
     else:
         stress_ax.set_xlabel("strain ε1 [%] (aligned on the linear regime)")

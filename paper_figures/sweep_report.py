@@ -6,7 +6,6 @@ runs have finished (a finished run is read, never redone).
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 from paper_figures.biaxial_runs import load_curve, plot_curves, run_dir, strength, write_png
@@ -39,12 +38,6 @@ def write(cells: list[BiaxialCell], out_dir: str | Path, title: str) -> list[Pat
     out_dir = Path(out_dir)
     data = compute(cells, out_dir)
     table = atomic_write_text(out_dir / "results.md", f"# {title}\n\n{markdown(data)}")
-    # volumes relative to the start: particle areas differ between shape variants (c-X %)
-    curves = {label: replace(curve, volume=curve.volume / curve.volume[0]) for label, (_, curve) in data.items()}
-
-    def draw(axes):
-        plot_curves(curves, axes[0], axes[1])
-        axes[1].set_ylabel("cell volume / initial volume")
-
-    figure = write_png(out_dir / "curves.png", draw, 2, title)
+    curves = {label: curve for label, (_, curve) in data.items()}
+    figure = write_png(out_dir / "curves.png", lambda axes: plot_curves(curves, axes[0], axes[1]), 2, title)
     return [table, figure]

@@ -75,7 +75,14 @@ def read_csv(path: str | Path) -> dict[str, np.ndarray]:
 
 
 def write_figure_png(path: str | Path, figure, dpi: int = 120) -> Path:
-    """Render a matplotlib ``Figure`` to PNG at ``path``, atomically (no pyplot state needed)."""
+    """Render a matplotlib ``Figure`` to PNG at ``path``, atomically (no pyplot state needed).
+
+    Log axes are labelled at the powers of ten only (:func:`refdem.log_axes.label_decades`).
+    """
+    from refdem.log_axes import label_decades
+
+    for axes in figure.axes:
+        label_decades(axes)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=dpi)
     return atomic_write_bytes(path, buffer.getvalue())

@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from refdem.io import write_figure_png
 from refdem.scene import Scene
 from refdem.simulation import Simulation
 
@@ -287,11 +288,10 @@ def new_figure(*args, **kwargs):
 
 
 def save_figure(figure, out_dir, filename) -> Path:
+    """Write ``figure`` to ``out_dir/filename`` (atomically, :func:`refdem.io.write_figure_png`) and close it."""
     import matplotlib.pyplot as pyplot
 
-    path = Path(out_dir) / filename
-    path.parent.mkdir(parents=True, exist_ok=True)
     figure.tight_layout()
-    figure.savefig(path, dpi=110)
+    path = write_figure_png(Path(out_dir) / filename, figure, dpi=110)
     pyplot.close(figure)
     return path

@@ -3,7 +3,7 @@
 Every float64 input is converted exactly to a ``fractions.Fraction``; Sutherland–Hodgman
 clipping then needs only +, −, ×, ÷, so the overlap polygon O, its area, centroid, the area
 gradient G, the area-rate moment K and the outline intersection points are exact. The
-tolerances of the conventions (``/work/briefs/overlap_conventions.md``) are applied exactly
+tolerances of the conventions (docs/model.md, overlap conventions) are applied exactly
 too: with s the largest bounding-box side, touching means A ≤ 1e-28 s², "on a line or edge"
 means an exact distance ≤ 1e-12 s, and intersection points closer than 1e-12 s are merged.
 Written independently of ``refdem.geometry``.

@@ -122,7 +122,7 @@ def test_stored_table_has_zero_spurious_roots(values):
 def test_damped_oscillator_order_and_error_constant(values):
     coefficients = gear_corrector_coefficients(values, velocity_dependent_forces=True)
     errors = [damped_oscillator_error(values, dt, coefficients) for dt in STEP_SIZES]
-    # ±0.25 (brief); measured slopes over these step sizes are within 0.1 of values − 1.
+    # ±0.25; measured slopes over these step sizes are within 0.1 of values − 1.
     assert abs(fitted_order(errors) - (values - 1)) <= 0.25
     # 10 %: room for the next-order term and the start-up transient; the measured error
     # constant changes by ≤ 2.5 % between the two finest steps.

@@ -318,7 +318,7 @@ def test_area_and_centroid_match_shapely(pair):
     result = overlap(polygon_p, polygon_q)
     reference = shapely.Polygon(polygon_p).intersection(shapely.Polygon(polygon_q))
     scale = pair_scale(polygon_p, polygon_q)
-    # the brief's target accuracy for shapely (GEOS works in absolute coordinates, with
+    # the target accuracy for shapely (GEOS works in absolute coordinates, with
     # offsets of 1e3·s it loses ~1e-13 relative)
     assert result.area == pytest.approx(reference.area, rel=1e-10, abs=1e-10 * scale**2)
     if reference.area > 1e-6 * scale**2:
@@ -400,7 +400,7 @@ def _check_translation_gradient(polygon_p, polygon_q):
         for axis in np.eye(2)
     ])
     # A is piecewise quadratic in the translation, so the central difference is exact up
-    # to the rounding of A (~ε·s²) over h: ≈ 1e-10·s, far inside the brief's 1e-6 relative
+    # to the rounding of A (~ε·s²) over h: ≈ 1e-10·s, far inside the required 1e-6 relative
     assert np.abs(gradient - result.area_gradient).max() <= 1e-6 * result.chord_length
     # G = −L n with n = −G/L: equal up to a few ε relative
     assert np.allclose(

@@ -33,7 +33,7 @@ CONTACT_SAMPLE_IDS = [
 
 RECIPE_RELATIVE_TOLERANCE = mp.mpf("1e-25")
 # The recipe is exact for rational fields and 60-digit for L and n, the strings carry 40
-# digits: 1e-25 (the brief's ≥ 25 digits) is far above both rounding levels.
+# digits: 1e-25 (the required ≥ 25 digits) is far above both rounding levels.
 
 KERNEL_RELATIVE_TOLERANCE = 1e-12
 # Conventions: the float kernels must agree with each other (and the reference) to 1e-12
@@ -250,7 +250,7 @@ def _tolerances(case):
     }
     length = case["float64"]["chord_length"]
     if length > 0:
-        # |δ(G/|G|)| ≤ 2|δG|/|G|; 1e-9 where that is smaller (the brief's absolute bound)
+        # |δ(G/|G|)| ≤ 2|δG|/|G|; 1e-9 where that is smaller (the absolute bound)
         tolerances["normal"] = max(1e-9, 2 * vector / length)
         single_chord = case["point_count"] == 2 and case["coincident_edge_count"] == 0
         # with one chord m = (s1 + s2)/2 exactly; otherwise m depends on K/|G| and input

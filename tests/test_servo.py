@@ -63,4 +63,4 @@ def test_side_walls_settle_at_the_prescribed_pressure():
     assert simulation.state.contact_count > 30
     # the grains push the left wall towards -x and the right wall towards +x
     stress = np.array([-forces[:, 0].mean(), forces[:, 1].mean()]) / HEIGHT
-    np.testing.assert_allclose(stress, PRESSURE, rtol=0.01)  # the brief's 1 % criterion
+    np.testing.assert_allclose(stress, PRESSURE, rtol=0.01)  # within 1 % of the target

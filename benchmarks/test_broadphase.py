@@ -1,23 +1,22 @@
 """Benchmarks of the broad phase on dense packings of dodecagon-sized boxes inside four walls.
 
 Run with ``python -m pytest benchmarks/test_broadphase.py --benchmark-enable``. The gate test
-(:func:`test_sweep_and_prune_cost_grows_linearly`) also runs without ``--benchmark-enable``.
+(:func:`test_gate_sweep_and_prune_cost_grows_linearly`) also runs without ``--benchmark-enable``.
 """
-
-import timeit
 
 import numpy as np
 import pytest
 
+import gates
 from refdem.broadphase import bounding_boxes, sweep_and_prune
 
-BASE_RADIUS = 0.0055  # m, SPEC §2
+BASE_RADIUS = 0.0055  # m, r of paper eqs. (6–7)
 PACKING_FRACTION = 0.85  # area fraction of a dense assembly of slightly overlapping soft polygons
 WALL_THICKNESS = 10 * BASE_RADIUS
 
 
 def dense_packing_boxes(particle_count, seed=0):
-    """Boxes of random dodecagons (SPEC §2, ε = 1) on a jittered square grid, plus four walls.
+    """Boxes of random dodecagons (paper eqs. 6–7, ε = 1) on a jittered square grid, plus four walls.
 
     Returns ``lower`` (M + 4, 2), ``upper`` (M + 4, 2) and ``owner`` (M + 4,), one body per
     dodecagon and one per wall (floor, lid, left, right, spanning the cell and overlapping at
@@ -28,7 +27,7 @@ def dense_packing_boxes(particle_count, seed=0):
     half_axis_b = BASE_RADIUS * (1 + 0.5 * (rng.uniform(size=particle_count) - 0.5))
     orientation = rng.uniform(0, 2 * np.pi, particle_count)
     columns = int(np.ceil(np.sqrt(particle_count)))
-    spacing = np.sqrt(3 * BASE_RADIUS**2 / PACKING_FRACTION)  # dodecagon area 3ab, SPEC §2
+    spacing = np.sqrt(3 * BASE_RADIUS**2 / PACKING_FRACTION)  # dodecagon area 3ab
     cell = np.arange(particle_count)
     centre = spacing * (np.stack((cell % columns, cell // columns), axis=1) + 0.5)
     centre += rng.uniform(-0.05, 0.05, centre.shape) * BASE_RADIUS
@@ -71,26 +70,24 @@ def test_bounding_boxes(benchmark, particle_count):
     assert boxes.lower.shape == (particle_count, 2)
 
 
-def fastest_call_seconds(function, arguments, calls_per_sample, samples):
-    """Smallest mean time of one call over ``samples`` samples of ``calls_per_sample`` calls."""
-    sample_seconds = timeit.repeat(lambda: function(*arguments), number=calls_per_sample, repeat=samples)
-    return min(sample_seconds) / calls_per_sample
+#: cost(5604 boxes)/cost(1404 boxes): linear work gives 4, the sort's log M factor ≈ 4.8 at
+#: these sizes in the worst case; 6 leaves room for timer noise but fails for quadratic growth
+#: (16) or a quadratic wall term. Measured 4.4–5.0 (CPU time, eight runs at load 10–14).
+QUADRUPLING_LIMIT = 6.0
+SMALL_CALLS = 4
 
 
-def test_sweep_and_prune_cost_grows_linearly():
+def test_gate_sweep_and_prune_cost_grows_linearly():
     small = dense_packing_boxes(1400)
     large = dense_packing_boxes(5600)
-    small_seconds = []
-    large_seconds = []
-    for _ in range(10):  # interleaved, so that both sizes see the same load on the shared machine
-        small_seconds.append(fastest_call_seconds(sweep_and_prune, small, 20, 3))
-        large_seconds.append(fastest_call_seconds(sweep_and_prune, large, 5, 3))
-    cost_ratio = min(large_seconds) / min(small_seconds)
-    exponent = np.log(cost_ratio) / np.log(4)
-    print(
-        f"sweep_and_prune: {1e6 * min(small_seconds):.0f} µs at M = 1404, "
-        f"{1e6 * min(large_seconds):.0f} µs at M = 5604, ratio {cost_ratio:.2f}, exponent {exponent:.2f}"
+    # One timed sample of the small packing is SMALL_CALLS calls, so that both samples last
+    # about as long and are as likely to be interrupted by another job (which evicts caches).
+    samples = gates.alternated_seconds(
+        {1400: lambda: [sweep_and_prune(*small) for _ in range(SMALL_CALLS)], 5600: lambda: sweep_and_prune(*large)},
+        rounds=15, warm_calls=1, timed_calls=5,
     )
-    # Linear work gives 4, the sort's log M factor ≈ 4.8 at these sizes in the worst case;
-    # 6 leaves room for timer noise but fails for quadratic growth (16) or a quadratic wall term.
-    assert cost_ratio < 6.0
+    samples[1400] = [seconds / SMALL_CALLS for seconds in samples[1400]]
+    ratio = gates.paired_ratio(samples, 5600, 1400)
+    print(f"sweep_and_prune: {1e6 * min(samples[1400]):.0f} µs at M = 1404, {1e6 * min(samples[5600]):.0f} µs "
+          f"at M = 5604 (fastest), exponent {np.log(ratio) / np.log(4):.2f}")
+    gates.check("sweep_and_prune cost(M = 5604)/cost(M = 1404)", ratio, at_most=QUADRUPLING_LIMIT)

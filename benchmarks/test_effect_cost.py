@@ -14,10 +14,13 @@ the frictional one.
 
 from __future__ import annotations
 
+import statistics
+
 import pytest
 
+import gates
 from refdem.simulation import Simulation
-from test_engine_step import ALL_EFFECTS, interleaved_step_seconds, packed_scene
+from test_engine_step import ALL_EFFECTS, packed_scene, step_seconds
 
 PARTICLE_COUNT = 1400
 EFFECT_LISTS = {
@@ -26,8 +29,9 @@ EFFECT_LISTS = {
     "elastic_only": ("normal_elastic", "walls"),
 }
 #: Contact detection is 75–90 % of a step (cProfile, benchmarks/README.md) and identical in
-#: all three scenes, so the true differences are a few per cent; 1.1 covers the timer noise of
-#: interleaved medians on a shared machine (frictionless/frictional measured 0.88–1.02).
+#: all three scenes, so the true differences are a few per cent; 1.1 covers the noise of the
+#: paired medians on a shared machine (frictionless/frictional measured 0.93–1.01, CPU time,
+#: five runs at load 10–14).
 NOISE_MARGIN = 1.1
 
 
@@ -43,10 +47,12 @@ def test_gate_dropping_friction_costs_nothing_extra(benchmark):
     simulations = {
         name: Simulation(packed_scene(PARTICLE_COUNT, effects)) for name, effects in EFFECT_LISTS.items()
     }
-    seconds = interleaved_step_seconds(simulations, rounds=6, warm_steps=1, timed_steps=3)
-    for name, value in seconds.items():
-        benchmark.extra_info[f"{name}_ms_per_step"] = 1e3 * value
-        print(f"N = {PARTICLE_COUNT}, {name}: {1e3 * value:.1f} ms/step, "
+    samples = step_seconds(simulations, rounds=7, warm_steps=1, timed_steps=3)
+    for name, values in samples.items():
+        benchmark.extra_info[f"{name}_ms_per_step"] = 1e3 * statistics.median(values)
+        print(f"N = {PARTICLE_COUNT}, {name}: {1e3 * statistics.median(values):.1f} ms/step (median), "
               f"{simulations[name].state.contact_count} contacts")
+    result = gates.check(f"frictionless/frictional step, N = {PARTICLE_COUNT}",
+                         gates.paired_ratio(samples, "frictionless", "frictional"), at_most=NOISE_MARGIN)
+    benchmark.extra_info["frictionless_to_frictional_ratio"] = result.ratio
     benchmark.pedantic(simulations["frictionless"].step, rounds=5)
-    assert seconds["frictionless"] <= NOISE_MARGIN * seconds["frictional"]

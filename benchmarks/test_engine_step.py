@@ -1,7 +1,7 @@
 """Benchmarks and gates of one full :meth:`Simulation.step` on a dense packing of dodecagons.
 
 Run with ``python -m pytest benchmarks/test_engine_step.py --benchmark-enable -s`` (``-s``
-shows the printed figures). The gate tests (``test_gate_*``) time with ``time.perf_counter``
+shows the printed figures). The gate tests (``test_gate_*``) time with :mod:`gates`
 themselves, so they also run, and fail on a regression, without ``--benchmark-enable``.
 
 The scene (:func:`packed_scene`): N of the paper's dodecagons (eqs. 6–7, ε = 1, one monomer
@@ -16,10 +16,12 @@ from __future__ import annotations
 import functools
 import math
 import statistics
-import time
+from dataclasses import dataclass
 
 import numpy as np
+import pytest
 
+import gates
 from refdem import shapes
 from refdem.scene import Scene
 from refdem.simulation import Simulation
@@ -34,19 +36,41 @@ and the lattice, which starts compressed and expands, reaches them only after ~1
 DT_FRACTION = 0.02
 """Time step T/50 instead of the default T/20 (the cost of a step does not depend on it): the
 lattice starts compressed and springs apart, and the smaller step keeps the packing nearly
-the same over the ≤ 35 steps any one simulation here is advanced (at T/20 the undamped
+the same over the ≤ 40 steps any one simulation here is advanced (at T/20 the undamped
 elastic-only scene of test_effect_cost.py drove an edge particle into a wall beyond
 ``max_overlap_fraction`` within 30 steps; at T/50 it lasts ~115 steps)."""
 SCALING_COUNTS = (350, 700, 1400, 2800, 5600)
 
-#: plain/vectorized step-time ratio at N = 350 measured on the development machine
-#: (2 cores shared with other jobs, 2026-12-14: median 79 of fifteen runs of the gate, range
-#: 51–110, lowest under the heaviest load because the vectorised step is memory-bound); the
-#: gate asserts 0.6 of it so that the noise of a shared machine does not fail it.
-MEASURED_PLAIN_TO_VECTORIZED_RATIO = 80.0
-RATIO_MARGIN = 0.6
+
+@dataclass(frozen=True)
+class EnginePair:
+    """A speed-up gate between two engines: ``slower``'s step time / ``faster``'s ≥ ``minimum``.
+
+    Attributes
+    ----------
+    slower, faster : str
+        Engine names of :class:`refdem.simulation.Simulation`.
+    particles : int
+        N of :func:`packed_scene` (small enough that ``slower`` takes well under a second).
+    minimum : float
+        Threshold of the ratio, chosen from its spread measured on a shared two-core machine
+        (benchmarks/README.md, "Gates").
+    """
+
+    slower: str
+    faster: str
+    particles: int
+    minimum: float
+
+
+ENGINE_PAIRS = (
+    # measured 59–68 (CPU time, five runs at load 10–14): 40 is 0.68 of the lowest
+    EnginePair(slower="plain", faster="vectorized", particles=350, minimum=40.0),
+)
+"""The engine speed-up gates, one per pair (:func:`test_gate_engine_speedup`); a new engine
+adds one entry. A compiling engine compiles in the first, untimed step of the first round."""
 #: Linear cost doubles with N; 1.35 leaves room for the sort's log N and timer noise but fails
-#: for anything growing like N^1.44 or faster.
+#: for anything growing like N^1.44 or faster. Measured 1.94–2.25 (CPU time, five runs at load 10–14).
 DOUBLING_LIMIT = 2.0 * 1.35
 
 
@@ -109,34 +133,6 @@ def packed_scene(particle_count: int, effects: tuple[str, ...] = ALL_EFFECTS, se
     })
 
 
-def interleaved_step_seconds(simulations: dict, rounds: int, warm_steps: int = 1, timed_steps: int = 1) -> dict:
-    """Median wall-clock seconds (``time.perf_counter``) of one step of each simulation.
-
-    Every round runs, for each simulation in turn, ``warm_steps`` untimed steps and then
-    ``timed_steps`` timed ones. Interleaving lets all simulations see the same load of the
-    shared machine; the warm steps let a small simulation recover from a large one stepped
-    just before it (measured: the first steps of N = 350 after a step of N = 5600 are up to 3×
-    slower); and all simulations advance by the same number of steps, because the packing
-    evolves (overlaps deepen, and the batched kernel pads every pair to the longest clipped
-    chain), so a simulation that has run longer would cost more.
-
-    Returns
-    -------
-    dict
-        Same keys as ``simulations``: the median of the ``rounds * timed_steps`` step times [s].
-    """
-    samples = {key: [] for key in simulations}
-    for _ in range(rounds):
-        for key, simulation in simulations.items():
-            for _ in range(warm_steps):
-                simulation.step()
-            for _ in range(timed_steps):
-                start = time.perf_counter()
-                simulation.step()
-                samples[key].append(time.perf_counter() - start)
-    return {key: statistics.median(values) for key, values in samples.items()}
-
-
 def check_packing(simulation: Simulation) -> int:
     """Contact count of the benchmark packing, after checking it is the dense packing claimed."""
     particle_count = len(simulation.model.free)
@@ -160,9 +156,23 @@ def test_plain_step(benchmark):
     benchmark.extra_info["contacts"] = check_packing(simulation)
 
 
+def step_seconds(simulations: dict, rounds: int, warm_steps: int = 1, timed_steps: int = 1) -> dict:
+    """Per-round seconds of one step of each simulation (:func:`gates.alternated_seconds`).
+
+    All simulations advance by the same number of steps, because the packing evolves
+    (overlaps deepen, and the batched kernel pads every pair to the longest clipped chain), so
+    a simulation that has run longer would cost more; the warm steps let a small simulation
+    recover from a large one stepped just before it (measured: the first steps of N = 350
+    after a step of N = 5600 are up to 3x slower).
+    """
+    workloads = {key: simulation.step for key, simulation in simulations.items()}
+    return gates.alternated_seconds(workloads, rounds, warm_steps, timed_steps)
+
+
 def test_vectorized_step_scaling(benchmark):
     simulations = {count: Simulation(packed_scene(count)) for count in SCALING_COUNTS}
-    seconds = interleaved_step_seconds(simulations, rounds=4, warm_steps=2, timed_steps=3)
+    samples = step_seconds(simulations, rounds=4, warm_steps=2, timed_steps=3)
+    seconds = {count: statistics.median(samples[count]) for count in SCALING_COUNTS}
     exponent, _ = np.polyfit(np.log(SCALING_COUNTS), np.log([seconds[count] for count in SCALING_COUNTS]), 1)
     for count in SCALING_COUNTS:
         contacts = check_packing(simulations[count])
@@ -180,32 +190,30 @@ def test_vectorized_step_scaling(benchmark):
     assert exponent < 1.35
 
 
-def test_gate_plain_to_vectorized_ratio(benchmark):
-    scene = packed_scene(350)
-    simulations = {"vectorized": Simulation(scene), "plain": Simulation(scene, engine="plain")}
-    seconds = interleaved_step_seconds(simulations, rounds=5)
-    ratio = seconds["plain"] / seconds["vectorized"]
-    benchmark.extra_info["vectorized_ms_per_step_350"] = 1e3 * seconds["vectorized"]
-    benchmark.extra_info["plain_ms_per_step_350"] = 1e3 * seconds["plain"]
-    benchmark.extra_info["plain_to_vectorized_ratio_350"] = ratio
-    print(
-        f"N = 350: vectorized {1e3 * seconds['vectorized']:.2f} ms/step, plain "
-        f"{1e3 * seconds['plain']:.0f} ms/step, ratio {ratio:.0f}"
-    )
-    benchmark.pedantic(simulations["vectorized"].step, rounds=20)
-    assert ratio >= MEASURED_PLAIN_TO_VECTORIZED_RATIO * RATIO_MARGIN
+def engine_speedup_gate(pair: EnginePair, simulations: dict, rounds: int = 7) -> gates.GateResult:
+    """Check ``pair`` on ``simulations`` (engine name -> Simulation of the same scene)."""
+    samples = step_seconds(simulations, rounds)
+    ratio = gates.paired_ratio(samples, pair.slower, pair.faster)
+    for engine in (pair.faster, pair.slower):
+        print(f"N = {pair.particles}, {engine}: {1e3 * statistics.median(samples[engine]):.2f} ms/step (median)")
+    return gates.check(f"{pair.slower}/{pair.faster} step, N = {pair.particles}", ratio, at_least=pair.minimum)
+
+
+@pytest.mark.parametrize("pair", ENGINE_PAIRS, ids=lambda pair: f"{pair.slower}-{pair.faster}")
+def test_gate_engine_speedup(benchmark, pair):
+    scene = packed_scene(pair.particles)
+    simulations = {engine: Simulation(scene, engine=engine) for engine in (pair.faster, pair.slower)}
+    result = engine_speedup_gate(pair, simulations)
+    benchmark.extra_info[f"{pair.slower}_to_{pair.faster}_ratio_{pair.particles}"] = result.ratio
+    benchmark.pedantic(simulations[pair.faster].step, rounds=20)
 
 
 def test_gate_doubling_cost(benchmark):
     simulations = {count: Simulation(packed_scene(count)) for count in (1400, 2800)}
-    seconds = interleaved_step_seconds(simulations, rounds=5, warm_steps=2, timed_steps=3)
-    doubling = seconds[2800] / seconds[1400]
-    benchmark.extra_info["ms_per_step_1400"] = 1e3 * seconds[1400]
-    benchmark.extra_info["ms_per_step_2800"] = 1e3 * seconds[2800]
-    benchmark.extra_info["doubling_ratio_1400"] = doubling
-    print(
-        f"vectorized: {1e3 * seconds[1400]:.1f} ms/step at N = 1400, {1e3 * seconds[2800]:.1f} at "
-        f"N = 2800, cost(2N)/cost(N) = {doubling:.2f}"
-    )
+    samples = step_seconds(simulations, rounds=7, warm_steps=2, timed_steps=3)
+    for count in simulations:
+        print(f"vectorized N = {count}: {1e3 * statistics.median(samples[count]):.1f} ms/step (median)")
+    result = gates.check("vectorized cost(N = 2800)/cost(N = 1400)", gates.paired_ratio(samples, 2800, 1400),
+                         at_most=DOUBLING_LIMIT)
+    benchmark.extra_info["doubling_ratio_1400"] = result.ratio
     benchmark.pedantic(simulations[2800].step, rounds=5)
-    assert doubling <= DOUBLING_LIMIT

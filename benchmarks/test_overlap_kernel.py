@@ -4,7 +4,7 @@ Run with ``python -m pytest benchmarks/test_overlap_kernel.py --benchmark-enable
 default test run neither collects ``benchmarks/`` nor enables benchmarks), or for a quick
 figure ``python benchmarks/test_overlap_kernel.py``, which prints µs per pair of both paths.
 
-Pairs follow the paper's size distribution (eqs. 6–7, SPEC §2): dodecagons inscribed in
+Pairs follow the paper's size distribution (eqs. 6–7): dodecagons inscribed in
 ellipses with half axes a = r(1 + 0.5(u − 0.5))√ε, b = r(1 + 0.5(u' − 0.5))/√ε, r = 0.0055 m,
 ε ∈ {1.0, 1.4, 1.8}, random orientations; Q is placed along a random direction from P at the
 distance (found by bisection, shapely as the area oracle) where the overlap is a random
@@ -14,12 +14,12 @@ fraction in [0.001, 0.03] of the smaller polygon's area.
 from __future__ import annotations
 
 import statistics
-import time
 
 import numpy as np
 import pytest
 import shapely
 
+import gates
 from refdem.clip import PackedPolygons, overlap_packed
 from refdem.geometry import overlap_unchecked
 
@@ -28,10 +28,10 @@ PLAIN_PAIR_COUNT = 300
 BASE_RADIUS = 0.0055
 ELONGATIONS = (1.0, 1.4, 1.8)
 BISECTION_STEPS = 60
-#: Vectorised/plain speed-up measured on the development machine (2 shared cores); the gate
-#: asserts 0.6 of it to leave room for the noise of a shared machine.
-MEASURED_SPEEDUP = 120.0
-SPEEDUP_MARGIN = 0.6
+#: Threshold of the plain/vectorised cost per pair: measured 85–111 (CPU time, five runs on a
+#: two-core machine at load 10–14; benchmarks/README.md, "Gates"); 60 is 0.7 of the lowest and
+#: fails when the kernel loses a third of its speed against the plain path.
+MINIMUM_SPEEDUP = 60.0
 
 
 def dodecagon(rng: np.random.Generator, elongation: float) -> np.ndarray:
@@ -92,13 +92,6 @@ def run_plain(polygons_p: list, polygons_q: list) -> list:
     return [overlap_unchecked(p, q) for p, q in zip(polygons_p, polygons_q)]
 
 
-def seconds(function) -> float:
-    """Wall-clock time of one call of ``function()``."""
-    start = time.perf_counter()
-    function()
-    return time.perf_counter() - start
-
-
 def test_overlap_packed_vectorised(benchmark, dodecagon_pairs):
     _, _, packed_p, packed_q = dodecagon_pairs
     result = benchmark(overlap_packed, packed_p, packed_q)
@@ -120,38 +113,54 @@ def test_overlap_plain_loop(benchmark, dodecagon_pairs):
     assert all(overlap.area > 0.0 for overlap in result)
 
 
-def measure(dodecagon_pairs, repetitions: int = 7) -> dict:
+def measure(dodecagon_pairs, vectorised_kernel=overlap_packed, rounds: int = 7) -> dict:
     """µs per pair of both paths and their ratio, measured in the same run.
 
-    Each repetition times the vectorised kernel (best of 3 calls) right next to the plain
-    loop, so that both see the same load of the shared machine; the figures are medians over
-    the repetitions (the ratio is the median of the per-repetition ratios).
+    The vectorised kernel (on all pairs) and the plain loop (on the first
+    ``PLAIN_PAIR_COUNT`` pairs), each the fastest of 3 calls, alternate round by round
+    (:func:`gates.alternated_seconds`), so that both see the same load of the shared machine;
+    the times are medians over the rounds, the speed-up the median of the per-round ratios.
+    ``vectorised_kernel`` replaces :func:`refdem.clip.overlap_packed` (same signature).
     """
     polygons_p, polygons_q, packed_p, packed_q = dodecagon_pairs
     plain_p, plain_q = polygons_p[:PLAIN_PAIR_COUNT], polygons_q[:PLAIN_PAIR_COUNT]
-    vectorised, plain = [], []
-    for _ in range(repetitions):
-        vectorised.append(min(seconds(lambda: overlap_packed(packed_p, packed_q)) for _ in range(3)) / PAIR_COUNT)
-        plain.append(seconds(lambda: run_plain(plain_p, plain_q)) / PLAIN_PAIR_COUNT)
+    samples = gates.alternated_seconds(
+        {"vectorised": lambda: vectorised_kernel(packed_p, packed_q), "plain": lambda: run_plain(plain_p, plain_q)},
+        rounds, warm_calls=0, timed_calls=3,
+    )
     return {
-        "vectorised_us_per_pair": 1e6 * statistics.median(vectorised),
-        "plain_us_per_pair": 1e6 * statistics.median(plain),
-        "speedup": statistics.median(p / v for p, v in zip(plain, vectorised)),
+        "vectorised_us_per_pair": 1e6 * statistics.median(samples["vectorised"]) / PAIR_COUNT,
+        "plain_us_per_pair": 1e6 * statistics.median(samples["plain"]) / PLAIN_PAIR_COUNT,
+        "speedup": gates.paired_ratio(samples, "plain", "vectorised") * PAIR_COUNT / PLAIN_PAIR_COUNT,
     }
 
 
-def test_speedup_gate(benchmark, dodecagon_pairs):
-    figures = benchmark.pedantic(measure, args=(dodecagon_pairs,), rounds=1, iterations=1)
-    benchmark.extra_info.update(figures)
-    assert figures["speedup"] >= SPEEDUP_MARGIN * MEASURED_SPEEDUP, figures
+def speedup_gate(dodecagon_pairs, vectorised_kernel=overlap_packed, rounds: int = 7) -> gates.GateResult:
+    """Check the per-pair speed-up of ``vectorised_kernel`` over the plain loop."""
+    figures = measure(dodecagon_pairs, vectorised_kernel, rounds)
+    print(f"overlap kernel: vectorised {figures['vectorised_us_per_pair']:.2f} µs/pair, "
+          f"plain {figures['plain_us_per_pair']:.1f} µs/pair")
+    return gates.check("plain/vectorised overlap per pair", figures["speedup"], at_least=MINIMUM_SPEEDUP)
+
+
+def test_gate_overlap_speedup(benchmark, dodecagon_pairs):
+    result = benchmark.pedantic(speedup_gate, args=(dodecagon_pairs,), rounds=1, iterations=1)
+    benchmark.extra_info["speedup"] = result.ratio
+
+
+def test_gate_fails_for_a_slowed_down_kernel(dodecagon_pairs):
+    polygons_p, polygons_q, _, _ = dodecagon_pairs
+
+    def slowed_kernel(packed_p, packed_q):
+        """The batched kernel, then the plain loop on a tenth of the pairs: ratio about 9."""
+        run_plain(polygons_p[:PLAIN_PAIR_COUNT], polygons_q[:PLAIN_PAIR_COUNT])
+        return overlap_packed(packed_p, packed_q)
+
+    print("[gate] the next gate runs a slowed-down overlap kernel and must FAIL:")
+    with pytest.raises(gates.GateFailure, match="FAIL"):
+        speedup_gate(dodecagon_pairs, slowed_kernel, rounds=3)
 
 
 if __name__ == "__main__":
     pairs_p, pairs_q = make_dodecagon_pairs()
-    figures = measure(
-        (pairs_p, pairs_q, PackedPolygons.from_polygons(pairs_p), PackedPolygons.from_polygons(pairs_q))
-    )
-    print(
-        f"vectorised {figures['vectorised_us_per_pair']:.2f} µs/pair, "
-        f"plain {figures['plain_us_per_pair']:.1f} µs/pair, speed-up {figures['speedup']:.0f}×"
-    )
+    speedup_gate((pairs_p, pairs_q, PackedPolygons.from_polygons(pairs_p), PackedPolygons.from_polygons(pairs_q)))

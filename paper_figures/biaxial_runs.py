@@ -14,6 +14,7 @@ Runs go to local processes (``concurrent.futures.ProcessPoolExecutor``) or, with
 from __future__ import annotations
 
 import math
+import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -72,7 +73,7 @@ def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
     return strain is not None and len(strain) > 0 and strain[-1] >= cell.max_strain * (1 - FINISHED_STRAIN_TOLERANCE)
 
 
-def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None) -> str:
+def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, threads: int | None = None) -> str:
     """Run (or resume) one variant in ``folder`` unless it is finished; returns the folder.
 
     Raises
@@ -82,6 +83,10 @@ def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None) ->
         RuntimeError so that it crosses process boundaries.
     """
     folder = Path(folder)
+    if threads is not None and engine == "compiled":
+        from refdem.compiled.engine import set_threads
+
+        set_threads(threads)
     if not is_finished(cell, folder):
         try:
             run_cell(cell, folder, engine=engine)
@@ -138,8 +143,10 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         for cell in pending:
             run_one(cell, folders[cell.label], engine)
     else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
-            for future in [pool.submit(run_one, cell, folders[cell.label], engine) for cell in pending]:
+        processes = min(workers, len(pending))
+        threads = max(1, (os.cpu_count() or 1) // processes)
+        with ProcessPoolExecutor(max_workers=processes) as pool:
+            for future in [pool.submit(run_one, cell, folders[cell.label], engine, threads) for cell in pending]:
                 future.result()
     return folders
 

@@ -194,3 +194,24 @@ def test_runs_are_bit_identical_run_to_run():
     np.testing.assert_array_equal(first.state.position, second.state.position)
     np.testing.assert_array_equal(first.state.nordsieck, second.state.nordsieck)
     np.testing.assert_array_equal(first.state.memory.spring, second.state.memory.spring)
+
+
+def test_results_do_not_depend_on_the_number_of_threads():
+    import numba
+
+    from refdem.compiled.engine import set_threads
+
+    scene = cell_scene(BiaxialCell(particles=150), "preparation")
+    states = []
+    before = numba.get_num_threads()
+    try:
+        for threads in (1, 2):
+            set_threads(threads)
+            simulation = Simulation(scene, engine="compiled")
+            simulation.run(steps=200)
+            states.append(simulation.state)
+    finally:
+        set_threads(before)
+    np.testing.assert_array_equal(states[0].position, states[1].position)
+    np.testing.assert_array_equal(states[0].nordsieck, states[1].nordsieck)
+    np.testing.assert_array_equal(states[0].memory.spring, states[1].memory.spring)

@@ -57,20 +57,6 @@ def _boxes_overlap(lower, upper, first, second):
 
 
 @njit(cache=True)
-def _append(first, second, size, index_p, index_q):
-    """Append a pair, doubling the arrays when full; returns (first, second, size)."""
-    if size == len(first):
-        grown_first = np.empty(2 * len(first) + 16, dtype=np.int64)
-        grown_second = np.empty(2 * len(first) + 16, dtype=np.int64)
-        grown_first[:size] = first[:size]
-        grown_second[:size] = second[:size]
-        first, second = grown_first, grown_second
-    first[size] = index_p
-    second[size] = index_q
-    return first, second, size + 1
-
-
-@njit(cache=True)
 def candidate_pairs(lower, upper, monomer_body, body_is_free):
     """Monomer pairs with overlapping boxes, of different bodies, at least one body free.
 
@@ -178,6 +164,15 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
                 partners[position + 1] = partners[position]
                 position -= 1
             partners[position + 1] = value
+        if size + found > len(first):
+            capacity = 2 * (size + found)
+            grown_first = np.empty(capacity, dtype=np.int64)
+            grown_second = np.empty(capacity, dtype=np.int64)
+            grown_first[:size] = first[:size]
+            grown_second[:size] = second[:size]
+            first, second = grown_first, grown_second
         for index in range(found):
-            first, second, size = _append(first, second, size, monomer, partners[index])
+            first[size] = monomer
+            second[size] = partners[index]
+            size += 1
     return first[:size].copy(), second[:size].copy()

@@ -36,6 +36,17 @@ def _announce_machine_code(dispatcher, seconds: float) -> None:
     print(f"[refdem] compiled engine: machine code {how} in {seconds:.1f} s", file=sys.stderr)
 
 
+def set_threads(count: int) -> None:
+    """Threads that share the overlaps of one step (at most the machine's cores).
+
+    The pairs are split into fixed chunks, so results do not depend on ``count``; a sweep
+    running several simulations side by side gives each ``cores // workers``.
+    """
+    import numba
+
+    numba.set_num_threads(max(1, min(int(count), numba.config.NUMBA_NUM_THREADS)))
+
+
 class CompiledEngine:
     """Steps and force evaluations of one model by compiled code.
 

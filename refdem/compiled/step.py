@@ -19,7 +19,7 @@ Parameters (``parameters``, float array): 0 Y [N/m], 1 gamma, 2 mu, 3 k_t [N/m],
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from refdem.compiled import law
 from refdem.compiled.broad_phase import bounding_boxes, candidate_pairs
@@ -47,6 +47,29 @@ def world_vertices(frame_x, frame_y, monomer_body, position, angle):
             x[monomer, row] = position[body, 0] + cosine * frame_x[monomer, row] - sine * frame_y[monomer, row]
             y[monomer, row] = position[body, 1] + sine * frame_x[monomer, row] + cosine * frame_y[monomer, row]
     return x, y
+
+
+@njit(cache=True, parallel=True)
+def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_midpoint):
+    """Overlaps of all candidate pairs, rows (K, RESULT_FIELDS) and contact flags (K,).
+
+    The pairs are independent: they are split into fixed chunks that the threads share
+    (``numba.set_num_threads``), each chunk with its own work buffer, so that the results do
+    not depend on the number of threads.
+    """
+    pairs = len(first)
+    rows = np.zeros((pairs, RESULT_FIELDS))
+    touching = np.zeros(pairs, dtype=np.bool_)
+    centre, radius = bounding_discs(x, y, vertex_count)
+    chunk = 256
+    for block in prange((pairs + chunk - 1) // chunk):
+        work = np.zeros((WORK_ROWS, 4 * x.shape[1] + 4))
+        for pair in range(block * chunk, min(pairs, (block + 1) * chunk)):
+            p = first[pair]
+            q = second[pair]
+            touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p],
+                                          radius[p], need_midpoint, work, rows, pair)
+    return rows, touching
 
 
 @njit(cache=True)
@@ -82,15 +105,8 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
     x, y = world_vertices(frame_x, frame_y, monomer_body, position, angle)
     lower, upper = bounding_boxes(x, y, vertex_count)
     candidate_first, candidate_second = candidate_pairs(lower, upper, monomer_body, is_free)
-    rows = np.zeros((len(candidate_first), RESULT_FIELDS))
-    touching = np.zeros(len(candidate_first), dtype=np.bool_)
-    work = np.zeros((WORK_ROWS, 4 * frame_x.shape[1] + 4))
-    centre, radius = bounding_discs(x, y, vertex_count)
-    for pair in range(len(candidate_first)):
-        p = candidate_first[pair]
-        q = candidate_second[pair]
-        touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p],
-                                      radius[p], need_midpoint, work, rows, pair)
+    rows, touching = overlap_candidates(x, y, lower, upper, vertex_count, candidate_first, candidate_second,
+                                        need_midpoint)
     chosen = np.flatnonzero(touching)
     contacts = len(chosen)
     first = candidate_first[chosen]

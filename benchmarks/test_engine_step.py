@@ -66,6 +66,8 @@ class EnginePair:
 ENGINE_PAIRS = (
     # measured 59–68 (CPU time, five runs at load 10–14): 40 is 0.68 of the lowest
     EnginePair(slower="plain", faster="vectorized", particles=350, minimum=40.0),
+    # CPU time of all threads: measured 3.3–4.1 (load 0–12); 2.5 is 0.75 of the lowest
+    EnginePair(slower="vectorized", faster="compiled", particles=1400, minimum=2.5),
 )
 """The engine speed-up gates, one per pair (:func:`test_gate_engine_speedup`); a new engine
 adds one entry. A compiling engine compiles in the first, untimed step of the first round."""
@@ -75,7 +77,8 @@ DOUBLING_LIMIT = 2.0 * 1.35
 
 
 @functools.lru_cache(maxsize=None)
-def packed_scene(particle_count: int, effects: tuple[str, ...] = ALL_EFFECTS, seed: int = 1) -> Scene:
+def packed_scene(particle_count: int, effects: tuple[str, ...] = ALL_EFFECTS, seed: int = 1,
+                 constriction: float = 0.0) -> Scene:
     """The benchmark packing of ``particle_count`` dodecagons in a box of four fixed walls.
 
     Parameters
@@ -86,6 +89,10 @@ def packed_scene(particle_count: int, effects: tuple[str, ...] = ALL_EFFECTS, se
         Effects of the scene; must contain ``walls`` (the box is always built).
     seed : int
         Seed of :func:`refdem.shapes.paper_random_draws`.
+    constriction : float
+        Above 0: the particles are four-monomer clusters c-X % at this constriction, on the
+        same lattice. Its largest neighbours overlap by up to 10 % of a particle, which is
+        40 % of a quadrant monomer, so the runaway-overlap guard of these scenes is 0.5.
 
     Returns
     -------
@@ -104,7 +111,8 @@ def packed_scene(particle_count: int, effects: tuple[str, ...] = ALL_EFFECTS, se
     bodies = [
         {
             "name": f"p{index}",
-            "shape": {"dodecagon": [float(axes.a[index]), float(axes.b[index])]},
+            "shape": {"dodecagon": [float(axes.a[index]), float(axes.b[index])],
+                      **({"constriction": constriction, "monomers": 4} if constriction > 0 else {})},
             "position": [float(x[index]), float(y[index])],
             "angle": float(draws.orientation[index]),
         }
@@ -128,7 +136,8 @@ def packed_scene(particle_count: int, effects: tuple[str, ...] = ALL_EFFECTS, se
         )
     return Scene.from_dict({
         "effects": list(effects),
-        "parameters": {"youngs_modulus": 1.0e7, "damping": 0.3, "friction": 0.6, "dt_fraction": DT_FRACTION},
+        "parameters": {"youngs_modulus": 1.0e7, "damping": 0.3, "friction": 0.6, "dt_fraction": DT_FRACTION,
+                       **({"max_overlap_fraction": 0.5} if constriction > 0 else {})},
         "bodies": bodies,
     })
 

@@ -1,0 +1,86 @@
+"""The compiled engine: what a step costs, in wall-clock time, beside the vectorised engine.
+
+Run with ``python -m pytest benchmarks/test_compiled_engine.py -s`` (``-s`` shows the
+figures; add ``--benchmark-enable`` for pytest-benchmark's own statistics). The CI gate of the
+compiled engine is ``test_gate_engine_speedup[vectorized-compiled]`` in
+``test_engine_step.py`` (CPU time, so that the threads count as work); here the figures are
+wall-clock times, the time a user waits, with the threads the machine has. Every comparison
+alternates the workloads round by round (:func:`gates.alternated_seconds`) so that both see
+the same load.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numba
+import numpy as np
+
+import gates
+from test_engine_step import SCALING_COUNTS, check_packing, packed_scene, step_seconds
+from refdem.scene import Scene
+from refdem.simulation import Simulation
+
+EXAMPLES_TWO_SQUARES = {
+    "effects": ["normal_elastic", "normal_damping"],
+    "bodies": [
+        {"name": "left", "shape": {"rectangle": [0.01, 0.01]}, "position": [0.0, 0.0], "velocity": [0.1, 0.0]},
+        {"name": "right", "shape": {"rectangle": [0.01, 0.01]}, "position": [0.00999, 0.0]},
+    ],
+}
+
+
+def wall_seconds(simulations: dict, rounds: int, warm_steps: int = 2, timed_steps: int = 3) -> dict:
+    """Per-round wall-clock seconds of one step of each simulation, alternated."""
+    workloads = {key: simulation.step for key, simulation in simulations.items()}
+    return gates.alternated_seconds(workloads, rounds, warm_steps, timed_steps, clock=time.perf_counter)
+
+
+def test_compiled_and_vectorized_step_at_1400(benchmark):
+    scene = packed_scene(1400)
+    simulations = {engine: Simulation(scene, engine=engine) for engine in ("compiled", "vectorized")}
+    simulations["compiled"].step()  # loads or compiles the machine code
+    samples = wall_seconds(simulations, rounds=7)
+    milliseconds = {engine: 1e3 * statistics.median(samples[engine]) for engine in simulations}
+    ratio = gates.paired_ratio(samples, "vectorized", "compiled")
+    contacts = check_packing(simulations["compiled"])
+    print(f"\nN = 1400, {contacts} contacts, {numba.get_num_threads()} thread(s): compiled "
+          f"{milliseconds['compiled']:.2f} ms/step, vectorized {milliseconds['vectorized']:.2f} ms/step, "
+          f"vectorized/compiled {ratio:.1f} (wall clock)")
+    benchmark.extra_info.update({f"{engine}_ms_per_step": value for engine, value in milliseconds.items()})
+    benchmark.extra_info["vectorized_to_compiled"] = ratio
+    benchmark.pedantic(simulations["compiled"].step, rounds=20)
+
+
+def test_compiled_cost_exponent(benchmark):
+    simulations = {count: Simulation(packed_scene(count), engine="compiled") for count in SCALING_COUNTS}
+    for simulation in simulations.values():
+        simulation.step()
+    samples = step_seconds(simulations, rounds=4, warm_steps=2, timed_steps=3)
+    seconds = {count: statistics.median(samples[count]) for count in SCALING_COUNTS}
+    exponent, _ = np.polyfit(np.log(SCALING_COUNTS), np.log([seconds[count] for count in SCALING_COUNTS]), 1)
+    print("\n" + ", ".join(f"N = {count}: {1e3 * seconds[count]:.2f} ms" for count in SCALING_COUNTS)
+          + f" (CPU time); compiled step cost ~ N^{exponent:.2f}")
+    benchmark.extra_info["exponent"] = float(exponent)
+    benchmark.pedantic(simulations[1400].step, rounds=10)
+    # a cell list and one kernel call per candidate pair: linear; a quadratic term would give ~2
+    assert exponent < 1.2
+
+
+def test_compiled_two_square_step(benchmark):
+    simulation = Simulation(Scene.from_dict(EXAMPLES_TWO_SQUARES), engine="compiled")
+    simulation.run(steps=20)
+    samples = wall_seconds({"two squares": simulation}, rounds=50, timed_steps=20)
+    print(f"\ntwo squares, compiled: {1e6 * min(samples['two squares']):.1f} µs/step (fastest round), "
+          f"{1e6 * statistics.median(samples['two squares']):.1f} µs/step (median)")
+    benchmark.pedantic(simulation.step, rounds=200)
+
+
+def test_compiled_cluster_packing_at_1400(benchmark):
+    simulation = Simulation(packed_scene(1400, constriction=0.3), engine="compiled")
+    simulation.step()
+    samples = wall_seconds({"c-30": simulation}, rounds=7)
+    print(f"\nN = 1400 four-monomer c-30 % clusters ({simulation.model.monomer_count} monomers, "
+          f"{simulation.state.contact_count} contacts): {1e3 * statistics.median(samples['c-30']):.2f} ms/step (wall clock)")
+    benchmark.pedantic(simulation.step, rounds=10)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -22,18 +23,36 @@ from refdem.state import State
 
 _SWITCH_NAMES = ("contacts", "normal_damping", "friction", "exact_area_rate", "chord_midpoint",
                  "monomer_length", "memory", "gravity", "pressure_servo")
-_announced = False
+_machine_code = {"ready": False, "seconds": 0.0}
 
 
-def _announce_machine_code(dispatcher, seconds: float) -> None:
-    """One line, once per process: how long loading or compiling the machine code took."""
-    global _announced
-    if _announced:
-        return
-    _announced = True
-    compiled = any(dispatcher.stats.cache_misses.values())
-    how = "compiled and cached for later runs" if compiled else "loaded from the on-disk cache"
-    print(f"[refdem] compiled engine: machine code {how} in {seconds:.1f} s", file=sys.stderr)
+def _machine_code_cached() -> bool:
+    """Whether the step's machine code is in numba's on-disk cache (its index file exists)."""
+    try:
+        return Path(compiled_step.advance._cache._cache_file._index_path).is_file()
+    except AttributeError:
+        return False
+
+
+def _timed_first_call(function, *arguments):
+    """``function(*arguments)``; until the first step of a process is done, the calls (which
+    load or compile the machine code) are timed: a compilation is announced before it
+    starts, and the total is said in one line after the first step."""
+    if _machine_code["ready"]:
+        return function(*arguments)
+    if _machine_code["seconds"] == 0.0 and not _machine_code_cached():
+        print("[refdem] compiled engine: compiling machine code (first use on this machine; "
+              "one to three minutes on two cores, cached for later runs)...", file=sys.stderr)
+    started = time.perf_counter()
+    result = function(*arguments)
+    _machine_code["seconds"] += time.perf_counter() - started
+    if function is compiled_step.advance:
+        _machine_code["ready"] = True
+        compiled = any(any(dispatcher.stats.cache_misses.values())
+                       for dispatcher in (compiled_step.advance, compiled_step.evaluate))
+        how = "compiled and cached for later runs" if compiled else "loaded from the on-disk cache"
+        print(f"[refdem] compiled engine: machine code {how} in {_machine_code['seconds']:.1f} s", file=sys.stderr)
+    return result
 
 
 def set_threads(count: int) -> None:
@@ -127,8 +146,8 @@ class CompiledEngine:
         """
         mass, inertia, is_free, is_wall, free, driven = self._bodies
         (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
-         worst_ratio, worst) = compiled_step.evaluate(
-            np.ascontiguousarray(position, dtype=np.float64), np.ascontiguousarray(angle, dtype=np.float64),
+         worst_ratio, worst) = _timed_first_call(
+            compiled_step.evaluate, np.ascontiguousarray(position, dtype=np.float64), np.ascontiguousarray(angle, dtype=np.float64),
             np.ascontiguousarray(velocity, dtype=np.float64), np.ascontiguousarray(angular_velocity, dtype=np.float64),
             *self._memory_arrays(memory), *self._geometry, mass, is_free, is_wall, self.parameters, self.switches,
         )
@@ -165,14 +184,11 @@ class CompiledEngine:
         worst : tuple
             (ratio, first monomer, second monomer) of the deepest overlap.
         """
-        started = time.perf_counter() if not _announced else None
-        outputs = compiled_step.advance(
-            state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
+        outputs = _timed_first_call(
+            compiled_step.advance, state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
             *self._memory_arrays(state.memory), state.servo_speed, *self._geometry, self._monomer_offsets,
             *self._bodies, *self._gear, *self._servo, self.parameters, self.switches,
         )
-        if started is not None:
-            _announce_machine_code(compiled_step.advance, time.perf_counter() - started)
         (status, position, angle, velocity, angular_velocity, nordsieck, keys, spring, area, servo_speed,
          body_force, contact_count, body_contact_count, power, worst_ratio, worst_first, worst_second) = outputs
         step = state.step + 1

@@ -368,6 +368,32 @@ def exact_overlap_area(polygon_p: Sequence[Point], polygon_q: Sequence[Point]) -
     return _twice_signed_area(overlap_polygon) / 2 if overlap_polygon else Fraction(0)
 
 
+def gradient_and_moment(overlap_polygon: Sequence[Point], exact_p: Sequence[Point],
+                        exact_q: Sequence[Point]) -> tuple[Point, Fraction, int]:
+    """Exact G = ∇_{x_Q} A and K of an overlap polygon O = P ∩ Q (all rational, CCW).
+
+    Returns ``(G, K, coincident_edge_count)``: the sums over the edges of ∂O lying on ∂Q of
+    w_e R₋₉₀ d_e and w_e m_e × R₋₉₀ d_e, w_e = ½ for an edge on both ∂P and ∂Q, else 1.
+    """
+    gradient_x = gradient_y = moment = Fraction(0)
+    coincident_edge_count = 0
+    for start, end in _edges(overlap_polygon):
+        on_p = _is_on_edge_line(start, end, exact_p)
+        on_q = _is_on_edge_line(start, end, exact_q)
+        if not (on_p or on_q):
+            raise RuntimeError("an overlap edge lies on neither polygon: clipping is broken")
+        if not on_q:
+            continue
+        weight = Fraction(1, 2) if on_p else Fraction(1)
+        coincident_edge_count += on_p
+        outward = _rotate_minus_90((end[0] - start[0], end[1] - start[1]))
+        midpoint = ((start[0] + end[0]) / 2, (start[1] + end[1]) / 2)
+        gradient_x += weight * outward[0]
+        gradient_y += weight * outward[1]
+        moment += weight * _cross(midpoint, outward)
+    return (gradient_x, gradient_y), moment, coincident_edge_count
+
+
 def reference_overlap(polygon_p: Sequence[Sequence[float]],
                       polygon_q: Sequence[Sequence[float]]) -> ReferenceOverlap:
     """Compute the reference overlap of two float64 convex CCW polygons.
@@ -399,23 +425,8 @@ def reference_overlap(polygon_p: Sequence[Sequence[float]],
         return _no_contact(scale)
     centroid = _polygon_centroid(overlap_polygon)
 
-    gradient_x = gradient_y = moment = Fraction(0)
-    coincident_edge_count = 0
-    for start, end in _edges(overlap_polygon):
-        on_p = _is_on_edge_line(start, end, exact_p)
-        on_q = _is_on_edge_line(start, end, exact_q)
-        if not (on_p or on_q):
-            raise RuntimeError("an overlap edge lies on neither polygon: clipping is broken")
-        if not on_q:
-            continue
-        weight = Fraction(1, 2) if on_p else Fraction(1)
-        coincident_edge_count += on_p
-        outward = _rotate_minus_90((end[0] - start[0], end[1] - start[1]))
-        midpoint = ((start[0] + end[0]) / 2, (start[1] + end[1]) / 2)
-        gradient_x += weight * outward[0]
-        gradient_y += weight * outward[1]
-        moment += weight * _cross(midpoint, outward)
-    gradient = (gradient_x, gradient_y)
+    gradient, moment, coincident_edge_count = gradient_and_moment(overlap_polygon, exact_p, exact_q)
+    gradient_x, gradient_y = gradient
 
     centroid_p = _polygon_centroid(exact_p)
     centroid_q = _polygon_centroid(exact_q)
@@ -612,6 +623,28 @@ def dodecagon(center, half_axis_a, half_axis_b, rotation) -> list[tuple[float, f
     """Paper §4 / SPEC §2: vertices (a cos 2πk/12, b sin 2πk/12), rotated, translated."""
     return ellipse_polygon(center, half_axis_a, half_axis_b, rotation,
                            [2 * mp.pi * k / 12 for k in range(12)])
+
+
+def cluster_monomers(center, half_axis_a, half_axis_b, rotation, constriction):
+    """The composite particle c-X% (SPEC §2): the dodecagon's four convex quadrant monomers.
+
+    Quadrant k has the vertices (centre, axis vertex θ = 90k°, θ = 90k° + 30°, 90k° + 60°,
+    axis vertex θ = 90(k + 1)°), CCW; the four axis vertices are pulled towards the centre by
+    the fraction ``constriction``. Rotated by ``rotation`` about ``center``, rounded to float64.
+    Returns a list of 4 polygons.
+    """
+    cos_r, sin_r = mp.cos(rotation), mp.sin(rotation)
+    pull = 1 - mp.mpf(constriction)
+
+    def vertex(step, factor):
+        angle = 2 * mp.pi * step / 12
+        x, y = factor * half_axis_a * mp.cos(angle), factor * half_axis_b * mp.sin(angle)
+        return (_rounded(center[0] + cos_r * x - sin_r * y),
+                _rounded(center[1] + sin_r * x + cos_r * y))
+
+    centre = (_rounded(center[0]), _rounded(center[1]))
+    return [[centre, vertex(3 * k, pull), vertex(3 * k + 1, 1), vertex(3 * k + 2, 1),
+             vertex(3 * k + 3, pull)] for k in range(4)]
 
 
 def paper_half_axes(rng: random.Random, elongation: float) -> tuple[mp.mpf, mp.mpf]:
@@ -917,6 +950,54 @@ def catalogue_pairs() -> list[tuple[str, str, str, list, list]]:
     return pairs
 
 
+def hard_cases(rng: random.Random) -> list[dict]:
+    """Deep penetrations after a fast impact and the monomer pairs of interlocked clusters.
+
+    ``deep``: paper dodecagons placed at 40–90 % overlap of the smaller area (the overlap an
+    impact far too fast for its time step leaves behind), and a square driven 95 % into a
+    larger one. ``interlocking``: two c-30% clusters pressed into each other so that a
+    quadrant of one sits in the notch of the other; every overlapping monomer pair is a case.
+    """
+    cases: list[dict] = []
+    for index, target in enumerate(("0.4", "0.6", "0.75", "0.9")):
+        a_p, b_p = paper_half_axes(rng, (1.0, 1.4, 1.8, 1.4)[index])
+        rotation = 2 * mp.pi * rng.random()
+        polygon_p = dodecagon((0, 0), a_p, b_p, rotation)
+        # a slightly smaller, slightly turned copy: overlaps up to ~100 % are reachable
+        shape_q = dodecagon((0, 0), mp.mpf("0.85") * a_p, mp.mpf("0.85") * b_p,
+                            rotation + mp.mpf("0.3") * rng.random())
+        heading = 2 * mp.pi * rng.random()
+        polygon_q = place_at_overlap_fraction(
+            polygon_p, shape_q, (mp.cos(heading), mp.sin(heading)), mp.mpf(target),
+            4 * max(a_p, b_p))
+        _generated_case(cases, f"deep-dodecagons-{index}", "deep",
+                        f"paper dodecagons at {mp.nstr(100 * mp.mpf(target), 3)} % overlap of the "
+                        "smaller area", polygon_p, polygon_q)
+    big = _rotated_about(axis_aligned_rectangle(0, 0, 0.02, 0.02), (0.01, 0.01), mp.mpf("0.2"))
+    small = _rotated_about(axis_aligned_rectangle(0.0187, 0.004, 0.0287, 0.014), (0.0237, 0.009),
+                           mp.mpf("0.2"))
+    _generated_case(cases, "deep-squares", "deep",
+                    "1 cm square driven 95 % of its width into a 2 cm square (rotated 0.2 rad)",
+                    big, small)
+    radius = mp.mpf("0.0062")
+    first = cluster_monomers((0, 0), radius, radius, 0, "0.3")
+    for depth in ("1.5", "1.4"):
+        # the second cluster, turned by 45°, points the bulge of its quadrant 1 (at 180°) into
+        # the first one's notch at 0°, where it presses on quadrants 0 and 3
+        second = cluster_monomers((mp.mpf(depth) * radius, mp.mpf("0.0003")), radius, radius,
+                                  mp.pi / 4 + mp.mpf("0.02"), "0.3")
+        for index_p, polygon_p in enumerate(first):
+            for index_q, polygon_q in enumerate(second):
+                if exact_overlap_area(_as_exact_polygon(polygon_p, "P"),
+                                      _as_exact_polygon(polygon_q, "Q")) == 0:
+                    continue
+                _generated_case(cases, f"interlocking-{depth}-{index_p}-{index_q}", "interlocking",
+                                f"c-30% clusters {depth} r apart, a bulge in the other's notch: "
+                                f"quadrant {index_p} of the first, quadrant {index_q} of the second",
+                                polygon_p, polygon_q)
+    return cases
+
+
 def catalogue_cases() -> list[dict]:
     """Degenerate catalogue cases, each also with P and Q swapped."""
     cases = []
@@ -933,6 +1014,7 @@ def build_reference_set() -> dict:
     """The whole reference set as a JSON-ready dictionary (deterministic)."""
     rng = random.Random(SEED)
     cases = catalogue_cases() + dodecagon_cases(rng) + random_cases(rng)
+    cases += hard_cases(random.Random(SEED + 1))
     return {
         "format": "refdem convex overlap reference set",
         "version": 1,

@@ -6,6 +6,7 @@
 ``refdem verify [--quick|--full]``          the verification suites and their report
 ``refdem figures [--quick|--full]``         the paper's figures from simulations
 ``refdem sweep SWEEP.toml``                 independent runs in parallel, resumable
+``refdem conformance MODULE:FUNCTION``      check another code against the reference kit
 
 Errors in the input (a bad scene, a bad argument) end with a one-line message and exit code 2;
 an interrupted run ends with exit code 130 after writing a checkpoint.
@@ -88,10 +89,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _add_other_commands(commands) -> None:
     """verify / accuracy / figures / sweep register themselves from their own modules."""
-    from refdem import figures_cli, verify_cli
+    from refdem import conformance_cli, figures_cli, verify_cli
 
     verify_cli.register(commands)
     figures_cli.register(commands)
+    conformance_cli.register(commands)
 
 
 def _positive_int(text: str) -> int:

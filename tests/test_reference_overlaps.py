@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import shapely
 
+from refdem.conformance import overlap_tolerances, points_error
 from verification.reference import make_overlaps
 
 REFERENCE = json.loads(make_overlaps.OUTPUT_PATH.read_text(encoding="utf-8"))
@@ -35,14 +36,8 @@ RECIPE_RELATIVE_TOLERANCE = mp.mpf("1e-25")
 # The recipe is exact for rational fields and 60-digit for L and n, the strings carry 40
 # digits: 1e-25 (the brief's ≥ 25 digits) is far above both rounding levels.
 
-KERNEL_RELATIVE_TOLERANCE = 1e-12
-# Conventions: the float kernels must agree with each other (and the reference) to 1e-12
-# relative to the polygon scale s; rounding in a well-conditioned float64 kernel is ~1e-15.
-
-CROSSING_CONDITION_ALLOWANCE = 100.0
-# A crossing point of two edges at angle θ moves by δ/|sin θ| when a line moves by δ
-# (δ ≈ 4 ulp·s ≈ 1e-15 s): tolerances on crossing-dependent fields grow ∝ κ = 1/|sin θ|
-# once κ exceeds 100, i.e. 1e-14·κ·s, a factor ~10 above the expected rounding.
+# Float kernels are compared with the tolerances of the conformance kit
+# (refdem.conformance.overlap_tolerances, reasons in verification/reference/README.md).
 
 
 def _points(case, key="decimal"):
@@ -122,7 +117,8 @@ def test_reference_set_covers_the_catalogue():
     assert len(CASES) >= 200
     categories = {case["category"] for case in CASES}
     assert {"random", "dodecagon", "touching", "collinear", "vertex-on-edge", "identical",
-            "containment", "multi-crossing", "tiny", "offset", "size", "grazing"} <= categories
+            "containment", "multi-crossing", "tiny", "offset", "size", "grazing", "deep",
+            "interlocking"} <= categories
     assert CASES_BY_ID["catalogue-hexagram"]["point_count"] == 6  # two triangles, star of David
     assert CASES_BY_ID["catalogue-octagram"]["point_count"] == 8
     assert all(not case["contact"] for case in CASES if case["category"] == "touching")
@@ -222,64 +218,12 @@ def _kernel(module_name, attribute, owner):
     return getattr(module, attribute)
 
 
-def _polygon_centroid(vertices):
-    polygon = np.asarray(vertices) - vertices[0]
-    following = np.roll(polygon, -1, axis=0)
-    cross = polygon[:, 0] * following[:, 1] - polygon[:, 1] * following[:, 0]
-    return vertices[0] + ((polygon + following) * cross[:, None]).sum(axis=0) / (3 * cross.sum())
-
-
-def _tolerances(case):
-    """Absolute tolerances per field (README, "How to compare")."""
-    scale = case["scale"]
-    reach = case["max_abs_coordinate"]
-    conditioning = max(1.0, case["crossing_condition"] / CROSSING_CONDITION_ALLOWANCE)
-    vector = KERNEL_RELATIVE_TOLERANCE * scale * conditioning
-    # A world position cannot be closer than half an ulp of the coordinates to the exact
-    # value; a kernel that works relative to a reference point rounds once more on return.
-    position = vector + np.spacing(reach)
-    tolerances = {
-        # moving one line by δ changes A by at most δ × (edge length), no κ amplification
-        "area": KERNEL_RELATIVE_TOLERANCE * scale**2,
-        "centroid": position,
-        "area_gradient": vector,
-        "chord_length": vector,
-        # K = Σ m × R₋₉₀ d in world coordinates: |m| ≤ reach + s
-        "area_rate_moment": vector * (scale + reach),
-        "points": position,
-    }
-    length = case["float64"]["chord_length"]
-    if length > 0:
-        # |δ(G/|G|)| ≤ 2|δG|/|G|; 1e-9 where that is smaller (the brief's absolute bound)
-        tolerances["normal"] = max(1e-9, 2 * vector / length)
-        single_chord = case["point_count"] == 2 and case["coincident_edge_count"] == 0
-        # with one chord m = (s1 + s2)/2 exactly; otherwise m depends on K/|G| and input
-        # rounding is amplified by s/|G|
-        tolerances["chord_midpoint"] = position * (1.0 if single_chord else max(1.0, scale / length))
-    else:
-        offset = np.linalg.norm(_polygon_centroid(np.asarray(case["Q"]))
-                                - _polygon_centroid(np.asarray(case["P"])))
-        tolerances["normal"] = 1e-9 if offset == 0 else max(1e-9, 2 * position / offset)
-        tolerances["chord_midpoint"] = position
-    return tolerances
-
-
 def _assert_points_match(case, points, tolerance):
     reference = np.asarray(case["float64"]["points"], dtype=float).reshape(-1, 2)
     assert points.shape == reference.shape, (
         f"{case['id']}: {len(points)} intersection points, reference has {len(reference)}")
-    if len(reference) == 0:
-        return
-    centroid = np.asarray(case["float64"]["centroid"])
-    errors = [np.abs(np.roll(points, -shift, axis=0) - reference).max()
-              for shift in range(len(reference))]
-    best_shift = int(np.argmin(errors))
-    assert errors[best_shift] <= tolerance, (
-        f"{case['id']}: points differ by {errors[best_shift]:.3g} > {tolerance:.3g}")
-    if best_shift != 0:
-        # allowed only when a point sits on the sort's branch cut (angle ±π about F)
-        on_cut = (np.abs(reference[:, 1] - centroid[1]) <= tolerance) & (reference[:, 0] < centroid[0])
-        assert on_cut.any(), f"{case['id']}: points not sorted by angle from −π"
+    error = points_error(case, points, tolerance)
+    assert error <= tolerance, f"{case['id']}: points differ by {error:.3g} > {tolerance:.3g} (or are not sorted by angle from −π)"
 
 
 def _assert_matches_reference(case, result):
@@ -293,7 +237,7 @@ def _assert_matches_reference(case, result):
         assert result["area_rate_moment"] == 0.0 and result["chord_length"] == 0.0
         assert len(result["points"]) == 0
         return
-    tolerances = _tolerances(case)
+    tolerances = overlap_tolerances(case)
     for name in ("area", "centroid", "area_gradient", "area_rate_moment", "chord_length",
                  "normal", "chord_midpoint"):
         error = np.abs(np.asarray(result[name], dtype=float) - np.asarray(expected[name])).max()

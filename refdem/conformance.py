@@ -60,7 +60,10 @@ def load_kit(kind: str) -> dict:
     """The parsed reference file of ``kind`` ("overlap", "contact_law" or "collision")."""
     if kind not in KINDS:
         raise ValueError(f"unknown kit {kind!r}: choose one of {', '.join(KINDS)}")
-    return json.loads((kit_directory() / KIT_FILES[kind]).read_text(encoding="utf-8"))
+    path = kit_directory() / KIT_FILES[kind]
+    if not path.is_file():
+        raise ValueError(f"the reference file {path} is missing (its generator make_*.py beside it writes it)")
+    return json.loads(path.read_text(encoding="utf-8"))
 
 
 def conformance_kind(kind: str):

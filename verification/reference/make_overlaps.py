@@ -626,7 +626,7 @@ def dodecagon(center, half_axis_a, half_axis_b, rotation) -> list[tuple[float, f
 
 
 def cluster_monomers(center, half_axis_a, half_axis_b, rotation, constriction):
-    """The composite particle c-X% (SPEC §2): the dodecagon's four convex quadrant monomers.
+    """The composite particle c-X% (docs/model.md, shapes): the dodecagon's four convex quadrant monomers.
 
     Quadrant k has the vertices (centre, axis vertex θ = 90k°, θ = 90k° + 30°, 90k° + 60°,
     axis vertex θ = 90(k + 1)°), CCW; the four axis vertices are pulled towards the centre by

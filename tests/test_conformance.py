@@ -81,8 +81,10 @@ def test_collision_kit_covers_the_configurations():
     assert {"squares-free-gamma-0.0", "squares-free-gamma-0.9", "squares-mass-ratio-100-gamma-0.3"} <= ids
     oblique = [case for case in COLLISION_CASES if "dodecagon" in case["id"]]
     assert len(oblique) >= 2 and all(case["input"]["parameters"]["friction"] > 0 for case in oblique)
-    assert all(abs(case["expected"]["angular_velocity"][1] - case["input"]["bodies"][1]["angular_velocity"]) > 0.1
-               or case["input"]["bodies"][1]["kind"] != "free" for case in oblique)
+    for case in oblique:  # friction and off-centre forces change the spins
+        bodies = case["input"]["bodies"]
+        assert max(abs(case["expected"]["angular_velocity"][i] - bodies[i]["angular_velocity"])
+                   for i in range(2) if bodies[i]["kind"] == "free") > 1.0, case["id"]
 
 
 def test_collision_reference_agrees_with_the_one_dimensional_oracles():
@@ -242,3 +244,16 @@ def test_collision_tolerances_grow_with_the_time_step():
     assert all(large[name] > small[name] for name in small)
     exact = conformance.collision_tolerances(case, 0.0)
     assert exact["restitution"] == conformance.REFERENCE_UNCERTAINTY_FACTOR * case["reference_uncertainty"]["restitution"]
+
+
+def test_a_collision_without_the_damping_cutoff_fails():
+    # the same engine with N = F_el + F_diss allowed to pull: restitution 0.62 instead of 0.65
+    from unittest import mock
+
+    from refdem import contact
+
+    ids = ["squares-free-gamma-0.3", "squares-free-gamma-0.0"]
+    with mock.patch.object(contact, "normal_force", lambda elastic, dissipative: elastic + dissipative):
+        report = conformance.check_collision(collision_adapter("vectorized"), cases=ids)
+    assert _failed(report) == {"squares-free-gamma-0.3"}
+    assert next(o for o in report.outcomes if o.case_id == "squares-free-gamma-0.3").quantity in ("restitution", "velocity")

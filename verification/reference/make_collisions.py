@@ -253,15 +253,15 @@ def integrate(case_input, tolerance=TOLERANCE):
     y0.append(0.0)
     end_time = case_input["end_time"]
 
-    # first touch: scan the uniform free flight (samples closer than the contact lasts),
+    # first touch: scan the uniform free flight (every T/20, less than a contact lasts),
     # then bisect the bracket to the last bit
-    samples = 200
+    spacing = case_input["contact_time_scale"] / 20
     low, high = 0.0, None
-    for k in range(1, samples + 1):
-        if _in_contact(dynamics, _free_flight(y0, end_time * k / samples)):
-            high = end_time * k / samples
+    for k in range(1, int(end_time / spacing) + 2):
+        if _in_contact(dynamics, _free_flight(y0, k * spacing)):
+            high = k * spacing
             break
-        low = end_time * k / samples
+        low = k * spacing
     if high is None:
         raise RuntimeError("the bodies never touch before end_time")
     for _ in range(80):
@@ -277,7 +277,7 @@ def integrate(case_input, tolerance=TOLERANCE):
     before = [y[9] - y[6], y[10] - y[7]]
 
     scales = _scales(case_input)
-    now, h = touch_time, 1e-4 * end_time
+    now, h = touch_time, 1e-4 * case_input["contact_time_scale"]
     separation = None
     for _ in range(200000):
         candidate, error = _dormand_prince_step(dynamics, y, h)
@@ -336,7 +336,7 @@ def _contact_time_scale(bodies):
 def _back_off(case_input) -> None:
     """Move body 1 from its aim point (overlapping body 0) back against the relative velocity
     until the bodies just touch (bisection, exact overlap), then a further half contact time
-    of flight; set ``end_time`` generously after it."""
+    of flight."""
     bodies = case_input["bodies"]
     scale = case_input["contact_time_scale"]
     relative = [bodies[1]["velocity"][k] - bodies[0]["velocity"][k] for k in range(2)]
@@ -358,15 +358,15 @@ def _back_off(case_input) -> None:
         inside, outside = (middle, outside) if touching(middle) else (inside, middle)
     distance = outside + 0.5 * speed * scale
     bodies[1]["position"] = [aim[0] - distance * unit[0], aim[1] - distance * unit[1]]
-    # an oblique impact rocks onto a second vertex: the contact lasts up to ~8 scales
-    case_input["end_time"] = 16.0 * scale
+    case_input["end_time"] = 20.0 * scale
 
 
 def case_inputs() -> list[tuple[str, str, dict]]:
     """(id, description, input) of every case."""
     cases = []
     speed = 0.1
-    gap = 0.1 * SIDE
+    # half a contact time of flight before first touch
+    gap = 0.5 * speed * math.pi * math.sqrt(DENSITY * SIDE**2 / YOUNGS_MODULUS)
 
     def add(case_id, description, bodies, parameters, direction=(1.0, 0.0), flight=None):
         scale = _contact_time_scale(bodies)
@@ -375,7 +375,7 @@ def case_inputs() -> list[tuple[str, str, dict]]:
         flight = separation / closing if flight is None else flight
         cases.append((case_id, description, {
             "parameters": parameters, "bodies": bodies, "restitution_direction": list(direction),
-            "contact_time_scale": scale, "end_time": flight + 4.0 * scale,
+            "contact_time_scale": scale, "end_time": flight + 20.0 * scale,
         }))
 
     for damping in (0.0, 0.1, 0.3, 0.5, 0.7, 0.9):
@@ -465,6 +465,9 @@ def build_reference_set() -> dict:
     cases = []
     for case_id, description, case_input in case_inputs():
         fine = integrate(case_input, TOLERANCE)
+        # the checked code runs until one contact-time scale after separation (the results do
+        # not depend on end_time beyond separation: scan spacing and first step use T only)
+        case_input["end_time"] = float(f"{fine['touch_time'] + fine['contact_time'] + case_input['contact_time_scale']:.3g}")
         coarse = integrate(case_input, COARSE_TOLERANCE)
         uncertainty = {
             "contact_time": abs(fine["contact_time"] - coarse["contact_time"]),

@@ -96,6 +96,8 @@ class CaseOutcome:
         Its absolute error and tolerance (``nan`` when the callable failed).
     message : str
         Empty, or why the case failed.
+    quantities : dict
+        ``{quantity: (error, tolerance)}`` for every quantity compared.
     """
 
     case_id: str
@@ -104,6 +106,7 @@ class CaseOutcome:
     error: float
     tolerance: float
     message: str = ""
+    quantities: dict = None
 
     @property
     def ratio(self) -> float:
@@ -115,7 +118,9 @@ class CaseOutcome:
     def as_dict(self) -> dict:
         return {"id": self.case_id, "passed": self.passed, "quantity": self.quantity,
                 "error": _json_number(self.error), "tolerance": _json_number(self.tolerance),
-                "ratio": _json_number(self.ratio), "message": self.message}
+                "ratio": _json_number(self.ratio), "message": self.message,
+                "quantities": {name: {"error": _json_number(error), "tolerance": _json_number(tolerance)}
+                               for name, (error, tolerance) in (self.quantities or {}).items()}}
 
 
 @dataclass(frozen=True)
@@ -204,7 +209,8 @@ def _outcome(case_id, errors: dict, tolerances: dict) -> CaseOutcome:
             ratios[name] = math.inf
     quantity = max(ratios, key=ratios.get)
     passed = all(ratio <= 1.0 for ratio in ratios.values())
-    return CaseOutcome(case_id, passed, quantity, float(errors[quantity]), float(tolerances[quantity]))
+    return CaseOutcome(case_id, passed, quantity, float(errors[quantity]), float(tolerances[quantity]),
+                       quantities={name: (float(errors[name]), float(tolerances[name])) for name in errors})
 
 
 def _maximum_difference(actual, expected) -> float:
@@ -320,7 +326,7 @@ def _compare_overlap(case, function) -> CaseOutcome:
         outcome = _outcome(case["id"], errors, {name: 0.0 for name in fields})
         if not outcome.passed:
             return CaseOutcome(case["id"], False, outcome.quantity, outcome.error, 0.0,
-                               "no contact: every field must be zero and no points")
+                               "no contact: every field must be zero and no points", outcome.quantities)
         return outcome
     tolerances = overlap_tolerances(case)
     errors = {}

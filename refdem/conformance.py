@@ -35,6 +35,7 @@ Example in another code's pytest suite::
 from __future__ import annotations
 
 import copy
+import importlib.util
 import json
 import math
 import time
@@ -44,15 +45,21 @@ from pathlib import Path
 
 import numpy as np
 
+from refdem.geometry import polygon_centroid
+
 KINDS = ("overlap", "contact_law", "collision")
 KIT_FILES = {"overlap": "overlaps.json", "contact_law": "contact_law.json", "collision": "collisions.json"}
 
 
 def kit_directory() -> Path:
-    """The folder holding the reference files (``verification/reference``)."""
-    from verification.reference import make_overlaps
+    """The folder holding the reference files (the package ``verification.reference``).
 
-    return Path(make_overlaps.OUTPUT_PATH).parent
+    Located without importing its generators (they set mpmath's global precision).
+    """
+    spec = importlib.util.find_spec("verification.reference")
+    if spec is None or not spec.submodule_search_locations:
+        raise ValueError("the reference data (package verification.reference) cannot be found")
+    return Path(list(spec.submodule_search_locations)[0])
 
 
 @lru_cache(maxsize=None)
@@ -250,14 +257,6 @@ CROSSING_CONDITION_ALLOWANCE = 100.0
 point of edges at angle θ moves by δ/|sin θ| when a line moves by δ."""
 
 
-def _polygon_centroid(vertices) -> np.ndarray:
-    polygon = np.asarray(vertices, dtype=float)
-    shifted = polygon - polygon[0]
-    following = np.roll(shifted, -1, axis=0)
-    cross = shifted[:, 0] * following[:, 1] - shifted[:, 1] * following[:, 0]
-    return polygon[0] + ((shifted + following) * cross[:, None]).sum(axis=0) / (3 * cross.sum())
-
-
 def overlap_tolerances(case) -> dict:
     """Absolute tolerance of each overlap field for a float64 kernel (reasons in the README).
 
@@ -286,7 +285,7 @@ def overlap_tolerances(case) -> dict:
         single_chord = case["point_count"] == 2 and case["coincident_edge_count"] == 0
         tolerances["chord_midpoint"] = position * (1.0 if single_chord else max(1.0, scale / length))
     else:
-        offset = float(np.linalg.norm(_polygon_centroid(case["Q"]) - _polygon_centroid(case["P"])))
+        offset = float(np.linalg.norm(polygon_centroid(case["Q"]) - polygon_centroid(case["P"])))
         tolerances["normal"] = 1e-9 if offset == 0 else max(1e-9, 2 * position / offset)
         tolerances["chord_midpoint"] = position
     return tolerances

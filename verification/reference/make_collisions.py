@@ -22,7 +22,7 @@ reference's own uncertainty. The face-on squares are also checked against the
 one-dimensional oracles of ``verification/oscillator.py`` (energy quadrature of the undamped
 contact time, fine RK4 with the cutoff for the damped restitution).
 
-Run from the repository root (about a minute)::
+Run from the repository root (about 3 minutes of CPU)::
 
     python verification/reference/make_collisions.py          # writes collisions.json
     python verification/reference/make_collisions.py --check  # digit-for-digit comparison

@@ -3,7 +3,7 @@
 Each adapter uses only refdem's public pieces, as another code's adapter would use its own:
 
 - :func:`overlap_plain`, :func:`overlap_vectorized`: the one-pair overlap of
-  :mod:`refdem.geometry` and the batched kernel of :mod:`refdem.clip`;
+  :mod:`refdem.geometry` and the batched kernel of :mod:`refdem.overlap_batch`;
 - :func:`contact_law`: the force evaluation of the engines (:func:`refdem.forces.contact_forces`,
   which applies the law of :mod:`refdem.contact`) on one contact;
 - :func:`collision_plain`, :func:`collision_vectorized` (and :func:`collision_adapter` for any
@@ -41,8 +41,8 @@ def overlap_plain(polygon_p, polygon_q) -> dict:
 
 @conformance_kind("overlap")
 def overlap_vectorized(polygon_p, polygon_q) -> dict:
-    """The same by the batched kernel :func:`refdem.clip.overlap_many` (a batch of one)."""
-    from refdem.clip import overlap_many
+    """The same by the batched kernel :func:`refdem.overlap_batch.overlap_many` (a batch of one)."""
+    from refdem.overlap_batch import overlap_many
 
     batch = overlap_many([polygon_p], [polygon_q])
     fields = {name: getattr(batch, name)[0] for name in (

@@ -43,8 +43,8 @@ import mpmath as mp
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from verification.reference import make_contact_law as contact_law  # noqa: E402
-from verification.reference import make_overlaps as overlaps  # noqa: E402
+from refdem.verification.reference import make_contact_law as contact_law  # noqa: E402
+from refdem.verification.reference import make_overlaps as overlaps  # noqa: E402
 
 OUTPUT_PATH = Path(__file__).with_name("collisions.json")
 TOLERANCE = 1e-12
@@ -438,7 +438,7 @@ def face_on_oracle(case_input) -> dict | None:
     a δ', 0)/(a − δ). Undamped: the contact time by energy quadrature (mpmath); damped: the
     restitution by fine RK4 with the cutoff (error ~3e-9). None for other cases.
     """
-    from verification.oscillator import collide_rk4, contact_time_quadrature, square_collision_force, square_elastic
+    from refdem.verification.oscillator import collide_rk4, contact_time_quadrature, square_collision_force, square_elastic
 
     bodies = case_input["bodies"]
     if any(b["monomers"][0] != [[float(x), float(y)] for x, y in square()] for b in bodies) or any(

@@ -45,7 +45,7 @@ import mpmath as mp
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from verification.reference import make_overlaps as overlaps  # noqa: E402
+from refdem.verification.reference import make_overlaps as overlaps  # noqa: E402
 
 SEED = 20261216
 DECIMAL_DIGITS = 40

@@ -72,7 +72,7 @@ def test_bounding_boxes(benchmark, particle_count):
 
 #: cost(5604 boxes)/cost(1404 boxes): linear work gives 4, the sort's log M factor ≈ 4.8 at
 #: these sizes in the worst case; 6 leaves room for timer noise but fails for quadratic growth
-#: (16) or a quadratic wall term. Measured 4.4–5.0 (CPU time, eight runs at load 10–14).
+#: (16) or a quadratic wall term. Measured 4.4–5.0 (CPU time, twelve runs at load 10–14).
 QUADRUPLING_LIMIT = 6.0
 SMALL_CALLS = 4
 

@@ -30,8 +30,8 @@ EFFECT_LISTS = {
 }
 #: Contact detection is 75–90 % of a step (cProfile, benchmarks/README.md) and identical in
 #: all three scenes, so the true differences are a few per cent; 1.1 covers the noise of the
-#: paired medians on a shared machine (frictionless/frictional measured 0.93–1.01, CPU time,
-#: five runs at load 10–14).
+#: paired medians on a shared machine (frictionless/frictional measured 0.91–1.01, CPU time,
+#: nine runs at load 10–14).
 NOISE_MARGIN = 1.1
 
 

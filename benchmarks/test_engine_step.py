@@ -64,13 +64,15 @@ class EnginePair:
 
 
 ENGINE_PAIRS = (
-    # measured 59–68 (CPU time, five runs at load 10–14): 40 is 0.68 of the lowest
+    # measured 59–68 (CPU time, nine runs at load 10–14): 40 is 0.68 of the lowest
     EnginePair(slower="plain", faster="vectorized", particles=350, minimum=40.0),
+    # measured 3.6–4.4 (CPU time, five runs at load 10–14): 2.5 is 0.7 of the lowest
+    EnginePair(slower="vectorized", faster="compiled", particles=1400, minimum=2.5),
 )
 """The engine speed-up gates, one per pair (:func:`test_gate_engine_speedup`); a new engine
 adds one entry. A compiling engine compiles in the first, untimed step of the first round."""
 #: Linear cost doubles with N; 1.35 leaves room for the sort's log N and timer noise but fails
-#: for anything growing like N^1.44 or faster. Measured 1.94–2.25 (CPU time, five runs at load 10–14).
+#: for anything growing like N^1.44 or faster. Measured 1.94–2.25 (CPU time, nine runs at load 10–14).
 DOUBLING_LIMIT = 2.0 * 1.35
 
 

@@ -29,8 +29,8 @@ PLAIN_PAIR_COUNT = 300
 BASE_RADIUS = 0.0055
 ELONGATIONS = (1.0, 1.4, 1.8)
 BISECTION_STEPS = 60
-#: Threshold of the plain/vectorised cost per pair: measured 85–111 (CPU time, five runs on a
-#: two-core machine at load 10–14; benchmarks/README.md, "Gates"); 60 is 0.7 of the lowest and
+#: Threshold of the plain/vectorised cost per pair: measured 79–111 (CPU time, nine runs on a
+#: two-core machine at load 10–14; benchmarks/README.md, "Gates"); 60 is 0.76 of the lowest and
 #: fails when the kernel loses a third of its speed against the plain path.
 MINIMUM_SPEEDUP = 60.0
 

@@ -12,17 +12,17 @@ repository root with ``PYTHONPATH=.`` so that this checkout's refdem is the one 
 
 from __future__ import annotations
 
-import statistics
-
 import numpy as np
 
+import gates
 from refdem.geometry import overlap_many
 from refdem.overlap_batch import overlap_packed
 from refdem.packed_polygons import PackedPolygons
-from test_overlap_kernel import PAIR_COUNT, dodecagon_pairs, make_dodecagon_pairs, seconds  # noqa: F401 (fixture)
+from test_overlap_kernel import PAIR_COUNT, dodecagon_pairs, make_dodecagon_pairs  # noqa: F401 (fixture)
 
 #: Median ratio list API (without points) / kernel on packed polygons, measured on the
-#: development machine (2 shared cores); the gate allows 1.5 times as much for the noise.
+#: development machine (2 shared cores; 1.7–1.8 in CPU time, three runs at load 12–14); the
+#: gate allows 1.5 times as much for the noise.
 MEASURED_RATIO = 1.9
 RATIO_MARGIN = 1.5
 
@@ -41,28 +41,30 @@ def test_overlap_many_list_api_with_points(benchmark, dodecagon_pairs):
     assert np.all(result.point_count == 2)
 
 
-def measure(dodecagon_pairs, repetitions: int = 15) -> dict:
+def measure(dodecagon_pairs, rounds: int = 15) -> dict:
     """µs per pair of the list API (without and with points) and of the kernel on packed
-    polygons, interleaved in one run; the best of the repetitions, and the median ratio."""
+    polygons, alternated round by round in one run (:func:`gates.alternated_seconds`); the
+    fastest round of each, and the median of the per-round ratios."""
     polygons_p, polygons_q, packed_p, packed_q = dodecagon_pairs
-    kernel, listed, listed_points = [], [], []
-    for _ in range(repetitions):
-        kernel.append(seconds(lambda: overlap_packed(packed_p, packed_q)) / PAIR_COUNT)
-        listed.append(seconds(lambda: overlap_many(polygons_p, polygons_q, with_points=False)) / PAIR_COUNT)
-        listed_points.append(seconds(lambda: overlap_many(polygons_p, polygons_q)) / PAIR_COUNT)
+    samples = gates.alternated_seconds({
+        "kernel": lambda: overlap_packed(packed_p, packed_q),
+        "listed": lambda: overlap_many(polygons_p, polygons_q, with_points=False),
+        "listed_points": lambda: overlap_many(polygons_p, polygons_q),
+    }, rounds, warm_calls=0)
     return {
-        "kernel_us_per_pair": 1e6 * min(kernel),
-        "list_api_us_per_pair": 1e6 * min(listed),
-        "list_api_with_points_us_per_pair": 1e6 * min(listed_points),
-        "list_api_over_kernel": statistics.median(a / b for a, b in zip(listed, kernel)),
+        "kernel_us_per_pair": 1e6 * min(samples["kernel"]) / PAIR_COUNT,
+        "list_api_us_per_pair": 1e6 * min(samples["listed"]) / PAIR_COUNT,
+        "list_api_with_points_us_per_pair": 1e6 * min(samples["listed_points"]) / PAIR_COUNT,
+        "list_api_over_kernel": gates.paired_ratio(samples, "listed", "kernel"),
     }
 
 
 def test_list_api_gate(dodecagon_pairs):
     """Validation and packing must stay a fraction of the kernel's own cost."""
     figures = measure(dodecagon_pairs)
-    print("\n" + ", ".join(f"{name} {value:.2f}" for name, value in figures.items()))
-    assert figures["list_api_over_kernel"] <= RATIO_MARGIN * MEASURED_RATIO, figures
+    print(", ".join(f"{name} {value:.2f}" for name, value in figures.items() if name.endswith("pair")))
+    gates.check("overlap_many list API/kernel on packed polygons", figures["list_api_over_kernel"],
+                at_most=RATIO_MARGIN * MEASURED_RATIO)
 
 
 if __name__ == "__main__":

@@ -56,6 +56,9 @@ def recorders(monkeypatch):
     def run_with_output(simulation, out_dir, steps, **kwargs):
         return runner.RunResult(Path(out_dir), [], steps, 0.0)
 
+    # Import the figure modules before anything is replaced: a module importing a replaced
+    # function by name would keep the recorder after this test (fig5_cell imports run_variants).
+    figure_modules = [figures_cli._figure_module(name) for name in figures_cli.FIGURE_MODULES]
     found = {
         "run_with_output": Recorder(run_with_output),
         "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None: runner.RunResult(Path(out_dir), [], 0, 0.0)),
@@ -75,8 +78,8 @@ def recorders(monkeypatch):
     monkeypatch.setattr(verification.accuracy_cost, "run_study", found["run_study"])
     monkeypatch.setattr(paper_figures.biaxial_runs, "run_variants", found["run_variants"])
     monkeypatch.setattr(paper_figures.sweep_report, "write", found["sweep_write"])
-    for name in figures_cli.FIGURE_MODULES:
-        monkeypatch.setattr(figures_cli._figure_module(name), "write", found["figure_write"])
+    for module in figure_modules:
+        monkeypatch.setattr(module, "write", found["figure_write"])
     monkeypatch.setattr(figures_cli, "load_sweep", lambda path: [BiaxialCell(particles=16, seed=int(Path(path).stem[-1]))])
     return found
 

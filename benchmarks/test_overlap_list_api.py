@@ -12,18 +12,17 @@ repository root with ``PYTHONPATH=.`` so that this checkout's refdem is the one 
 
 from __future__ import annotations
 
-import statistics
-
 import numpy as np
 
+import gates
 from refdem.geometry import overlap_many
 from refdem.overlap_batch import overlap_packed
 from refdem.packed_polygons import PackedPolygons
-import gates
 from test_overlap_kernel import PAIR_COUNT, dodecagon_pairs, make_dodecagon_pairs  # noqa: F401 (fixture)
 
 #: Median ratio list API (without points) / kernel on packed polygons, measured on the
-#: development machine (2 shared cores); the gate allows 1.5 times as much for the noise.
+#: development machine (2 shared cores; 1.7–1.8 in CPU time, three runs at load 12–14); the
+#: gate allows 1.5 times as much for the noise.
 MEASURED_RATIO = 1.9
 RATIO_MARGIN = 1.5
 
@@ -42,29 +41,29 @@ def test_overlap_many_list_api_with_points(benchmark, dodecagon_pairs):
     assert np.all(result.point_count == 2)
 
 
-def measure(dodecagon_pairs, rounds: int = 7) -> dict:
+def measure(dodecagon_pairs, rounds: int = 15) -> dict:
     """µs per pair of the list API (without and with points) and of the kernel on packed
-    polygons, alternated round by round (:func:`gates.alternated_seconds`); medians over the
-    rounds, and the median per-round ratio list API / kernel."""
+    polygons, alternated round by round in one run (:func:`gates.alternated_seconds`); the
+    fastest round of each, and the median of the per-round ratios."""
     polygons_p, polygons_q, packed_p, packed_q = dodecagon_pairs
-    samples = gates.alternated_seconds(
-        {
-            "kernel": lambda: overlap_packed(packed_p, packed_q),
-            "list_api": lambda: overlap_many(polygons_p, polygons_q, with_points=False),
-            "list_api_with_points": lambda: overlap_many(polygons_p, polygons_q),
-        },
-        rounds, warm_calls=0, timed_calls=3,
-    )
-    figures = {f"{name}_us_per_pair": 1e6 * statistics.median(values) / PAIR_COUNT for name, values in samples.items()}
-    figures["list_api_over_kernel"] = gates.paired_ratio(samples, "list_api", "kernel")
-    return figures
+    samples = gates.alternated_seconds({
+        "kernel": lambda: overlap_packed(packed_p, packed_q),
+        "listed": lambda: overlap_many(polygons_p, polygons_q, with_points=False),
+        "listed_points": lambda: overlap_many(polygons_p, polygons_q),
+    }, rounds, warm_calls=0)
+    return {
+        "kernel_us_per_pair": 1e6 * min(samples["kernel"]) / PAIR_COUNT,
+        "list_api_us_per_pair": 1e6 * min(samples["listed"]) / PAIR_COUNT,
+        "list_api_with_points_us_per_pair": 1e6 * min(samples["listed_points"]) / PAIR_COUNT,
+        "list_api_over_kernel": gates.paired_ratio(samples, "listed", "kernel"),
+    }
 
 
 def test_gate_list_api(dodecagon_pairs):
     """Validation and packing must stay a fraction of the kernel's own cost."""
     figures = measure(dodecagon_pairs)
-    print("\n" + ", ".join(f"{name} {value:.2f}" for name, value in figures.items()))
-    gates.check("list API/kernel on packed polygons", figures["list_api_over_kernel"],
+    print(", ".join(f"{name} {value:.2f}" for name, value in figures.items() if name.endswith("pair")))
+    gates.check("overlap_many list API/kernel on packed polygons", figures["list_api_over_kernel"],
                 at_most=RATIO_MARGIN * MEASURED_RATIO)
 
 

@@ -327,16 +327,19 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, p_centre, p_radius, need_midpoi
     reach = p_radius * (1.0 + 1e-9) + tolerance
     # start with the edge of Q that P's centre lies deepest outside of: it cuts P down to a
     # small cap, so that the other edges clip few vertices (the order only changes rounding)
+    # (the depth side / |line| is compared as side |side| / |line|², cross-multiplied)
     first = 0
-    deepest = np.inf
+    deepest = 0.0
+    deepest_length = 1.0
     for index in range(m):
         following = index + 1 if index + 1 < m else 0
         line_x = work[_Q_X, following] - work[_Q_X, index]
         line_y = work[_Q_Y, following] - work[_Q_Y, index]
         side = line_x * (centre_y - work[_Q_Y, index]) - line_y * (centre_x - work[_Q_X, index])
-        depth = side / math.sqrt(line_x * line_x + line_y * line_y) if side < 0.0 else 0.0
-        if depth < deepest:
-            deepest = depth
+        length_squared = line_x * line_x + line_y * line_y
+        if side < 0.0 and side * side * deepest_length > deepest * length_squared:
+            deepest = side * side
+            deepest_length = length_squared
             first = index
     for step in range(m):
         index = first + step if first + step < m else first + step - m

@@ -29,7 +29,8 @@ from refdem import paper_defaults, shapes
 from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
 from refdem.runner import run_with_output
-from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
+from refdem.scene import (CHARACTERISTIC_LENGTHS, BodySpec, ContactLaw, Integration, Output, Scene,
+                          SceneError, _choice, _integer, _number)
 from refdem.simulation import Simulation, preferred_engine
 
 WALL_THICKNESS_FACTOR = 4.0
@@ -92,25 +93,89 @@ class BiaxialCell:
     servo_mass_factor: float = paper_defaults.SERVO_MASS_FACTOR
 
     def __post_init__(self):
-        if self.particles < 4:
-            raise ValueError(f"--particles must be at least 4, got {self.particles}")
-        if not self.elongation > 0:
-            raise ValueError(f"--elongation must be positive, got {self.elongation}")
-        if not 0.0 <= self.constriction < 1.0:
-            raise ValueError(f"--constriction must be in [0, 1), got {self.constriction}")
-        if self.monomers not in (1, 2, 4):
-            raise ValueError(f"--monomers must be 1, 2 or 4, got {self.monomers}")
-        if self.monomers == 1 and self.constriction > 0:
-            raise ValueError("a constricted particle needs --monomers 4 (or 2 below 13.4 %)")
-        for name in ("lid_speed", "side_pressure", "max_strain", "youngs_modulus", "dt_fraction"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"--{name.replace('_', '-')} must be positive, got {getattr(self, name)}")
+        check_cell_values(asdict(self))
+        _check_monomers(self.constriction, self.monomers, "monomers")
 
     @property
     def label(self) -> str:
         """Short name, e.g. ``e1.4-c20-m4-cluster``."""
         return (f"e{self.elongation:g}-c{round(100 * self.constriction):d}-m{self.monomers}"
                 f"-{self.characteristic_length}-Y{self.youngs_modulus:g}-n{self.particles}-s{self.seed}")
+
+
+def _fraction_below_one(value, where: str, *, minimum_included: bool) -> float:
+    fraction = _number(value, where, non_negative=minimum_included, positive=not minimum_included)
+    if fraction >= 1.0:
+        raise SceneError(f"{where}: must be below 1, got {fraction!r}")
+    return fraction
+
+
+CELL_SCHEMA = {
+    "particles": lambda value, where: _integer(value, where, minimum=4),
+    "elongation": lambda value, where: _number(value, where, positive=True),
+    "constriction": lambda value, where: _fraction_below_one(value, where, minimum_included=True),
+    "monomers": lambda value, where: _choice(value, (1, 2, 4), where),
+    "characteristic_length": lambda value, where: _choice(value, CHARACTERISTIC_LENGTHS, where),
+    "youngs_modulus": lambda value, where: _number(value, where, positive=True),
+    "seed": lambda value, where: _integer(value, where, minimum=0),
+    "lid_speed": lambda value, where: _number(value, where, positive=True),
+    "side_pressure": lambda value, where: _number(value, where, positive=True),
+    "max_strain": lambda value, where: _fraction_below_one(value, where, minimum_included=False),
+    "dt_fraction": lambda value, where: _number(value, where, positive=True),
+    "output_every": lambda value, where: _integer(value, where, minimum=1),
+    "settle_speed": lambda value, where: _number(value, where, positive=True),
+    "min_settle_time": lambda value, where: _number(value, where, non_negative=True),
+    "max_settle_time": lambda value, where: _number(value, where, positive=True),
+    "gravity": lambda value, where: _number(value, where, non_negative=True),
+    "density": lambda value, where: _number(value, where, positive=True),
+    "wall_density": lambda value, where: _number(value, where, positive=True),
+    "friction": lambda value, where: _number(value, where, non_negative=True),
+    "damping": lambda value, where: _number(value, where, non_negative=True),
+    "servo_mass_factor": lambda value, where: _number(value, where, positive=True),
+}
+"""BiaxialCell field -> parser ``(value, where) -> value`` raising SceneError that names
+``where`` (the scene's parsers: wrong types, NaN and inf, values out of range)."""
+
+
+def check_cell_values(values: dict, name=lambda key: key) -> None:
+    """Raise SceneError at the first value of ``values`` (BiaxialCell fields, any subset) of
+    the wrong type or out of range (:data:`CELL_SCHEMA`).
+
+    Parameters
+    ----------
+    values : dict
+        Field name -> value.
+    name : callable, optional
+        Field name -> the name of the value in the message: the key as it appears in a file
+        (``"biaxial_cell.seed"``) or the command-line flag (``"--seed"``). Default: the field.
+    """
+    for key, value in values.items():
+        CELL_SCHEMA[key](value, name(key))
+
+
+def _check_monomers(constriction: float, monomers: int, where: str) -> None:
+    """SceneError naming ``where`` unless the ``monomers`` of a particle with this
+    constriction are convex (docs/model.md#particle-shapes)."""
+    if monomers == 1 and constriction > 0.0:
+        raise SceneError(f"{where}: a constricted particle (constriction {constriction:g}) needs 4 monomers "
+                         f"(or 2 up to {shapes.HALVES_CONVEX_LIMIT:.4f}), got 1")
+    if monomers == 2 and constriction > shapes.HALVES_CONVEX_LIMIT:
+        raise SceneError(f"{where}: two halves are convex only up to constriction "
+                         f"{shapes.HALVES_CONVEX_LIMIT:.4f}, got {constriction:g}; use 4 monomers")
+
+
+def changed_cell(base: "BiaxialCell", changes: dict, name=lambda key: key) -> "BiaxialCell":
+    """``base`` with ``changes`` (BiaxialCell fields) applied, every bad value named by ``name``.
+
+    A value that conflicts with one of ``base`` (a constriction with the base's one monomer) is
+    named as the change that causes the conflict. Raises SceneError (see
+    :func:`check_cell_values`).
+    """
+    check_cell_values(changes, name)
+    if "constriction" in changes or "monomers" in changes:
+        _check_monomers(changes.get("constriction", base.constriction), changes.get("monomers", base.monomers),
+                        name("monomers" if "monomers" in changes else "constriction"))
+    return replace(base, **changes)
 
 
 PAPER_CELL = BiaxialCell()

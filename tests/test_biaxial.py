@@ -1,5 +1,7 @@
 """The biaxial cell: parameters, the two phase scenes, and the alignment of curves."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -28,15 +30,18 @@ def test_alignment_fits_the_first_rise_not_a_later_dip_through_the_same_band():
 @pytest.mark.parametrize(
     "changes, message",
     [
-        ({"elongation": -1.0}, "--elongation must be positive"),
-        ({"constriction": 1.2}, "--constriction must be in [0, 1)"),
-        ({"constriction": 0.2, "monomers": 1}, "needs --monomers 4"),
-        ({"particles": 2}, "--particles must be at least 4"),
-        ({"lid_speed": 0.0}, "--lid-speed must be positive"),
+        ({"elongation": -1.0}, "elongation: must be positive, got -1.0"),
+        ({"constriction": 1.2}, "constriction: must be below 1, got 1.2"),
+        ({"constriction": 0.2, "monomers": 1}, "monomers: a constricted particle (constriction 0.2) needs 4 monomers"),
+        ({"constriction": 0.2, "monomers": 2}, "monomers: two halves are convex only up to constriction 0.1340"),
+        ({"particles": 2}, "particles: must be at least 4, got 2"),
+        ({"lid_speed": 0.0}, "lid_speed: must be positive, got 0.0"),
+        ({"seed": "abc"}, "seed: expected an integer, got 'abc'"),
+        ({"max_strain": float("nan")}, "max_strain: must be finite, got nan"),
     ],
 )
-def test_bad_cells_are_refused_with_the_option_named(changes, message):
-    with pytest.raises(ValueError, match=message.replace("[", r"\[").replace(")", r"\)")):
+def test_bad_cells_are_refused_with_the_field_named(changes, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         BiaxialCell(**changes)
 
 

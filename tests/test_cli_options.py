@@ -190,7 +190,8 @@ def cell_option_check(option):
     field = option[2:].replace("-", "_")
 
     def check(recorders, tmp_path, capsys):
-        extra = ["--monomers", "4"] if option == "--constriction" else []
+        # the cell file's particles are constricted by 20 %: two halves need at most 13.4 %
+        extra = {"--constriction": ["--monomers", "4"], "--monomers": ["--constriction", "0.1"]}.get(option, [])
         for scene in ("biaxial", CELL_FILE):
             cell, _, _ = biaxial_run(recorders, "--out", str(tmp_path), option, text, *extra, scene=scene)
             assert getattr(cell, field) == value

@@ -10,12 +10,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import replace
+from dataclasses import fields
 from pathlib import Path
 
-from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, run_cell
+from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, changed_cell, run_cell
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
+from refdem.scene import _check_keys
+
+CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
+"""The keys of a ``[biaxial_cell]`` or ``[[runs]]`` table."""
 
 CELL_FIELD_OPTIONS = ("particles", "elongation", "constriction", "monomers", "characteristic_length",
                       "youngs_modulus", "seed", "max_strain", "lid_speed")
@@ -50,7 +54,7 @@ def cell_from_arguments(arguments, base: BiaxialCell | None = None) -> BiaxialCe
         changes["monomers"] = 4
     if base is None:
         base = PAPER_CELL if getattr(arguments, "paper", False) else QUICK_CELL
-    return replace(base, **changes)
+    return changed_cell(base, changes, lambda key: f"--{key.replace('_', '-')}")
 
 
 def plot_stress_strain(csv_path: Path, png_path: Path, title: str) -> Path:
@@ -72,13 +76,18 @@ def plot_stress_strain(csv_path: Path, png_path: Path, title: str) -> Path:
     return write_figure_png(png_path, figure)
 
 
-def cell_from_table(table: dict) -> BiaxialCell:
-    """A cell from the ``[biaxial_cell]`` table of a TOML file (keys: BiaxialCell fields)."""
-    known = set(BiaxialCell.__dataclass_fields__)
-    unknown = sorted(set(table) - known)
-    if unknown:
-        raise ValueError(f"biaxial_cell: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(known))})")
-    return BiaxialCell(**table)
+def cell_from_table(table: dict, where: str = "biaxial_cell") -> BiaxialCell:
+    """A cell from a table of BiaxialCell fields (the ``[biaxial_cell]`` table of a cell file,
+    one ``[[runs]]`` table of a sweep), the paper's cell for the keys not given.
+
+    Raises
+    ------
+    SceneError
+        For a table that is not a table, an unknown key, a value of the wrong type, NaN or
+        inf, or out of range; the message names the key as ``where.key``.
+    """
+    _check_keys(table, set(CELL_FIELDS), where)
+    return changed_cell(PAPER_CELL, table, lambda key: f"{where}.{key}")
 
 
 def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:

@@ -21,11 +21,12 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import fields, replace
+from dataclasses import replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
-from refdem.scene import read_toml
+from refdem.cli.biaxial import cell_from_table
+from refdem.scene import SceneError, read_toml
 from refdem.simulation import ENGINES
 from refdem.cli.options import refuse_given
 
@@ -39,7 +40,6 @@ FIGURE_MODULES = {
 }
 """Figure name (``--only``) -> module with ``compute(config)``, ``plot(data, ax)``, ``write(config)``."""
 
-CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
 DEFAULT_WORKERS = 2
 
 
@@ -84,28 +84,22 @@ def load_sweep(path: str | Path) -> list[BiaxialCell]:
 
     Raises
     ------
-    ValueError
+    SceneError
         On a missing, unreadable or malformed file, a missing or empty ``runs`` list, any
-        other top-level key, a key that is not a BiaxialCell field (naming the run and the
-        key), or a bad value.
+        other top-level key, a key that is not a BiaxialCell field or a bad value (naming the
+        file and the key, e.g. ``runs[2].seed``).
     """
     document = read_toml(path, "sweep file")
     extra = sorted(set(document) - {"runs"})
     if extra:
-        raise ValueError(f"{path}: unknown top-level key(s) {extra}; a sweep has only [[runs]] tables")
+        raise SceneError(f"{path}: unknown top-level key {extra[0]!r}; a sweep has only [[runs]] tables")
     runs = document.get("runs")
     if not isinstance(runs, list) or not runs or not all(isinstance(run, dict) for run in runs):
-        raise ValueError(f"{path}: needs at least one [[runs]] table")
-    cells = []
-    for index, run in enumerate(runs):
-        unknown = sorted(set(run) - set(CELL_FIELDS))
-        if unknown:
-            raise ValueError(f"{path}: runs[{index}] has unknown key(s) {unknown}; allowed: {list(CELL_FIELDS)}")
-        try:
-            cells.append(BiaxialCell(**run))
-        except (TypeError, ValueError) as error:
-            raise ValueError(f"{path}: runs[{index}]: {error}") from None
-    return cells
+        raise SceneError(f"{path}: needs at least one [[runs]] table")
+    try:
+        return [cell_from_table(run, f"runs[{index}]") for index, run in enumerate(runs)]
+    except SceneError as error:
+        raise SceneError(f"{path}: {error}") from None
 
 
 def _command_figures(arguments) -> int:

@@ -265,7 +265,8 @@ def _integer(value: Any, where: str, *, minimum: int | None = None) -> int:
 
 
 def _choice(value: Any, choices: tuple, where: str) -> str:
-    if value not in choices:
+    # of the same type too: true is not the monomer count 1, nor 4.0 the count 4
+    if not any(type(value) is type(choice) and value == choice for choice in choices):
         raise SceneError(f"{where}: expected one of {', '.join(map(repr, choices))}, got {value!r}")
     return value
 
@@ -289,14 +290,16 @@ def _vector(value: Any, where: str) -> np.ndarray:
     return vector
 
 
+def _text(value: Any, where: str) -> str:
+    if not isinstance(value, str):
+        raise SceneError(f"{where}: expected a string, got {value!r}")
+    return value
+
+
 def _vertices(value: Any, where: str) -> np.ndarray:
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise SceneError(f"{where}: expected a list of [x, y] vertices") from None
-    if array.ndim != 2 or array.shape[1] != 2:
-        raise SceneError(f"{where}: expected a list of [x, y] vertices, got shape {array.shape}")
-    return array
+    if not isinstance(value, (list, tuple, np.ndarray)) or len(value) == 0:
+        raise SceneError(f"{where}: expected a list of [x, y] vertices, got {value!r}")
+    return np.array([_vector(vertex, f"{where}[{index}]") for index, vertex in enumerate(value)])
 
 
 def _positive(value: Any, where: str) -> float:
@@ -485,7 +488,7 @@ def _parse_grid(table: dict, index: int, defaults: dict) -> list[BodySpec]:
     for key in ("count", "columns", "origin", "spacing"):
         if key not in table:
             raise SceneError(f"{where}: missing key {key!r}")
-    prefix = table.get("name", f"grid{index}_")
+    prefix = _text(table.get("name", f"grid{index}_"), f"{where}.name")
     count = _integer(table["count"], f"{where}.count", minimum=1)
     columns = _integer(table["columns"], f"{where}.columns", minimum=1)
     origin = _vector(table["origin"], f"{where}.origin")
@@ -564,6 +567,9 @@ def _check_consistency(scene: Scene) -> None:
 
 def _parse_scene(data: dict) -> Scene:
     _check_keys(data, _TOP_KEYS, "scene")
+    for key in ("name", "description"):
+        if key in data:
+            _text(data[key], key)
     parameters = _parse_parameters(data.get("parameters", {}))
     defaults = {
         "density": parameters.get("density", Scene.density),

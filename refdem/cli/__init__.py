@@ -47,8 +47,10 @@ def _command_run(arguments) -> int:
         return run_biaxial(arguments)
     data = read_toml(arguments.scene)
     if "biaxial_cell" in data:
-        if set(data) != {"biaxial_cell"}:
-            raise SceneError(f"{arguments.scene}: a biaxial cell file holds only the table [biaxial_cell]")
+        extra = sorted(set(data) - {"biaxial_cell"})
+        if extra:
+            raise SceneError(f"{arguments.scene}: unknown key {extra[0]!r}; a biaxial cell file holds only the "
+                             "table [biaxial_cell]")
         refuse_given(arguments, NOT_FOR_BIAXIAL, biaxial_refusal)
         refuse_given(arguments, ("paper",), f"not used with {arguments.scene}, which gives the cell to start from")
         return run_biaxial(arguments, cell_from_table(data["biaxial_cell"]))

@@ -57,10 +57,11 @@ def contact_law(case_input) -> dict:
 
     The case's two bodies become bodies 0 (P) and 1 (Q), each with one monomer; the model
     object carries only what the force evaluation reads (masses, wall flags, law parameters,
-    dt and the listed effects).
+    dt and the contact terms).
     """
     from refdem.detection import Contacts
     from refdem.forces import contact_forces
+    from refdem.model import effect_terms
     from refdem.scene import ContactLaw
 
     parameters = case_input["parameters"]
@@ -74,7 +75,8 @@ def contact_law(case_input) -> dict:
         area_rate=parameters["area_rate"], damping_cap=parameters["damping_cap"],
     )
     model = SimpleNamespace(
-        scene=SimpleNamespace(contact=law, effects=frozenset({"normal_elastic", "normal_damping", "friction"})),
+        scene=SimpleNamespace(contact=law),
+        terms=effect_terms(frozenset({"normal_elastic", "normal_damping", "friction"}), law),
         monomer_body=np.array([0, 1]), is_wall=np.array([body["wall"] for body in bodies]),
         mass=np.array([body["mass"] for body in bodies], dtype=float), body_count=2, dt=parameters["dt"],
     )

@@ -1,7 +1,8 @@
 """Contact forces on bodies: the law of :mod:`refdem.contact` applied to detected contacts.
 
 Only the normal/tangential terms a scene lists are evaluated (effects ``normal_elastic``,
-``normal_damping``, ``friction``); a term that is not listed is never called. Monomer forces
+``normal_damping``, ``friction``): :func:`refdem.model.effect_terms` resolves them once into
+``model.terms``, and a term that is not listed is never called. Monomer forces
 of a cluster add up on its body (clusters exist only in this reduction,
 docs/model.md#forces-on-bodies), with torques
 about the body's centre of mass.
@@ -84,9 +85,8 @@ def contact_forces(model, contacts: Contacts, state_arrays, world_centroid, spri
     -------
     ContactResult
     """
-    scene = model.scene
-    parameters = scene.contact
-    effects = scene.effects
+    parameters = model.scene.contact
+    terms = model.terms
     position, velocity, angular_velocity = state_arrays
     body_p = model.monomer_body[contacts.first]
     body_q = model.monomer_body[contacts.second]
@@ -105,41 +105,15 @@ def contact_forces(model, contacts: Contacts, state_arrays, world_centroid, spri
         model.is_wall[body_q],
     )
     elastic = law.elastic_force(parameters.youngs_modulus, contacts.area, length)
-    if "normal_damping" in effects:
-        mass = law.reduced_mass(model.mass[body_p], model.mass[body_q])
-        if parameters.area_rate == "exact":
-            rotation_p, rotation_q = angular_velocity[body_p], angular_velocity[body_q]
-            translation = (
-                velocity[body_q] - rotation_q[:, None] * _perpendicular(position[body_q])
-                - (velocity[body_p] - rotation_p[:, None] * _perpendicular(position[body_p]))
-            )
-            area_rate = law.exact_area_rate(
-                contacts.area_gradient, contacts.area_rate_moment, translation, rotation_q - rotation_p
-            )
-        else:
-            area_rate = law.backward_area_rate(contacts.area, previous_area, model.dt)
-        dissipative = law.damping_force(
-            parameters.damping, mass, parameters.youngs_modulus, area_rate, length, elastic,
-            parameters.damping_cap,
-        )
+    if terms.damping is not None:
+        dissipative = terms.damping(model, contacts, state_arrays, body_p, body_q, length, elastic, previous_area)
         normal_force = law.normal_force(elastic, dissipative)
     else:
         normal_force = law.normal_force(elastic, 0.0)
     effective_damping = normal_force - elastic
 
-    if "friction" in effects:
-        velocity_difference = relative_point_velocity(body_p, body_q, point, position, velocity, angular_velocity)
-        tangential_velocity = np.einsum("ij,ij->i", tangent, velocity_difference)
-        spring, tangential = law.friction_force(
-            spring,
-            tangential_velocity,
-            normal_force,
-            parameters.friction,
-            parameters.effective_tangential_stiffness,
-            model.dt,
-            parameters.tangential_damping,
-            law.reduced_mass(model.mass[body_p], model.mass[body_q]),
-        )
+    if terms.friction is not None:
+        spring, tangential = terms.friction(model, body_p, body_q, point, tangent, state_arrays, normal_force, spring)
     else:
         tangential = np.zeros_like(normal_force)
 
@@ -168,7 +142,57 @@ def contact_forces(model, contacts: Contacts, state_arrays, world_centroid, spri
         elastic=elastic,
         damping=effective_damping,
         tangential_force=tangential,
-        spring=spring if "friction" in effects else None,
+        spring=spring if terms.friction is not None else None,
+    )
+
+
+def normal_damping(model, contacts, state_arrays, body_p, body_q, length, elastic, previous_area, area_rate):
+    """The damping force ``F_diss`` of paper eq. (3) on each contact (C,) [N].
+
+    ``area_rate`` is :func:`exact_contact_area_rate` or :func:`backward_contact_area_rate`
+    (scene option ``area_rate``, docs/model.md#contact-law); the other arguments are those of
+    :func:`contact_forces`, ``length`` and ``elastic`` its ``l`` and ``F_el`` (C,).
+    """
+    parameters = model.scene.contact
+    mass = law.reduced_mass(model.mass[body_p], model.mass[body_q])
+    rate = area_rate(model, contacts, state_arrays, body_p, body_q, previous_area)
+    return law.damping_force(
+        parameters.damping, mass, parameters.youngs_modulus, rate, length, elastic, parameters.damping_cap,
+    )
+
+
+def exact_contact_area_rate(model, contacts, state_arrays, body_p, body_q, previous_area):
+    """``dA/dt`` (C,) from the area gradient and the bodies' velocities [m²/s]."""
+    position, velocity, angular_velocity = state_arrays
+    rotation_p, rotation_q = angular_velocity[body_p], angular_velocity[body_q]
+    translation = (
+        velocity[body_q] - rotation_q[:, None] * _perpendicular(position[body_q])
+        - (velocity[body_p] - rotation_p[:, None] * _perpendicular(position[body_p]))
+    )
+    return law.exact_area_rate(contacts.area_gradient, contacts.area_rate_moment, translation, rotation_q - rotation_p)
+
+
+def backward_contact_area_rate(model, contacts, state_arrays, body_p, body_q, previous_area):
+    """``dA/dt`` (C,) as the backward difference of the overlap areas of two steps [m²/s]."""
+    return law.backward_area_rate(contacts.area, previous_area, model.dt)
+
+
+def tangential_friction(model, body_p, body_q, point, tangent, state_arrays, normal_force, spring):
+    """Cundall–Strack friction at the force points ``point`` (C, 2): the updated springs and
+    ``F_t`` along ``tangent``, both (C,) (docs/model.md#contact-law)."""
+    parameters = model.scene.contact
+    position, velocity, angular_velocity = state_arrays
+    velocity_difference = relative_point_velocity(body_p, body_q, point, position, velocity, angular_velocity)
+    tangential_velocity = np.einsum("ij,ij->i", tangent, velocity_difference)
+    return law.friction_force(
+        spring,
+        tangential_velocity,
+        normal_force,
+        parameters.friction,
+        parameters.effective_tangential_stiffness,
+        model.dt,
+        parameters.tangential_damping,
+        law.reduced_mass(model.mass[body_p], model.mass[body_q]),
     )
 
 

@@ -8,11 +8,14 @@ lightest free body is ``T = pi sqrt(m_min / Y)``, the default step ``T/20``, and
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from refdem import forces
 from refdem.bodies import monomer_table
 from refdem.packed_polygons import PackedPolygons
 from refdem.integrate import GearIntegrator
@@ -20,6 +23,8 @@ from refdem.scene import Scene, SceneError
 
 STABLE_DT_FRACTION = 0.1
 """Paper §2: the simulation is stable with time steps below T/10."""
+CONTACT_EFFECTS = frozenset({"normal_elastic", "normal_damping", "friction"})
+"""Effects that need the contact detection."""
 
 
 def contact_time(mass: float, youngs_modulus: float) -> float:
@@ -52,6 +57,46 @@ class ServoWalls:
 
 
 @dataclass(frozen=True)
+class EffectTerms:
+    """The contact terms of the step, resolved once from the scene's effects
+    (docs/model.md#forces-on-bodies); the body forces are ``Model.gravity`` and ``Model.servo``.
+
+    Attributes
+    ----------
+    contacts : bool
+        A contact effect is listed: the contacts are detected and their forces evaluated.
+    damping : callable or None
+        The normal damping term (:func:`refdem.forces.normal_damping` with the scene's area
+        rate); None without ``normal_damping``.
+    friction : callable or None
+        :func:`refdem.forces.tangential_friction`; None without ``friction``.
+    memory : bool
+        The contact memory is kept: friction springs, or the previous areas of the backward
+        area rate.
+    """
+
+    contacts: bool
+    damping: Callable | None
+    friction: Callable | None
+    memory: bool
+
+
+def effect_terms(effects: frozenset[str], contact_law) -> EffectTerms:
+    """The terms of ``effects`` with the options of ``contact_law`` (a ContactLaw)."""
+    damping = None
+    if "normal_damping" in effects:
+        rate = forces.exact_contact_area_rate if contact_law.area_rate == "exact" else forces.backward_contact_area_rate
+        damping = functools.partial(forces.normal_damping, area_rate=rate)
+    friction = forces.tangential_friction if "friction" in effects else None
+    return EffectTerms(
+        contacts=bool(effects & CONTACT_EFFECTS),
+        damping=damping,
+        friction=friction,
+        memory=friction is not None or (damping is not None and contact_law.area_rate == "backward"),
+    )
+
+
+@dataclass(frozen=True)
 class Model:
     """Arrays describing B bodies with M monomers in total.
 
@@ -72,8 +117,11 @@ class Model:
     body_frame : PackedPolygons
         Body-frame vertices of all monomers, padded, monomer index last.
     servo : ServoWalls or None
+        None when the scene does not list the effect ``pressure_servo``.
     gravity : ndarray, shape (2,), or None
         None when the scene does not list the effect ``gravity``.
+    terms : EffectTerms
+        The contact terms the step calls.
     dt, contact_time : float
         Time step and ``T`` of the lightest free body [s].
     integrator : GearIntegrator
@@ -93,6 +141,7 @@ class Model:
     body_frame: PackedPolygons
     servo: ServoWalls | None
     gravity: np.ndarray | None
+    terms: EffectTerms
     dt: float
     contact_time: float
     integrator: GearIntegrator
@@ -150,6 +199,7 @@ def build_model(scene: Scene) -> Model:
         body_frame=PackedPolygons.from_polygons(polygons),
         servo=_servo_walls(scene, mass[free].sum()),
         gravity=np.array(scene.gravity, dtype=float) if "gravity" in scene.effects else None,
+        terms=effect_terms(scene.effects, scene.contact),
         dt=float(dt),
         contact_time=period,
         integrator=GearIntegrator.create(scene.integration.gear_values, float(dt)),

@@ -32,7 +32,6 @@ ENGINES = ("vectorized", "plain", "compiled")
 DEFAULT_ENGINE = "vectorized"
 """The engine of a :class:`Simulation` unless it is given; ``"plain"`` is the readable oracle,
 ``"compiled"`` the fastest (biaxial runs, sweeps and figures use :func:`preferred_engine`)."""
-CONTACT_EFFECTS = frozenset({"normal_elastic", "normal_damping", "friction"})
 
 
 def preferred_engine() -> str:
@@ -103,15 +102,11 @@ class Simulation:
         self.engine = engine
         self.model: Model = build_model(scene)
         self._detect = detect_vectorized if engine == "vectorized" else detect_plain
-        self._uses_contacts = bool(scene.effects & CONTACT_EFFECTS)
-        self._needs_memory = "friction" in scene.effects or (
-            "normal_damping" in scene.effects and scene.contact.area_rate == "backward"
-        )
         self._compiled = None
         if engine == "compiled":
             from refdem.compiled.engine import CompiledEngine
 
-            self._compiled = CompiledEngine(self.model, self._uses_contacts, self._needs_memory)
+            self._compiled = CompiledEngine(self.model)
         self._servo_gap_monomers = {}
         if self.model.servo is not None:
             self._servo_gap_monomers = {
@@ -194,7 +189,7 @@ class Simulation:
         angular_velocity = np.array([body.angular_velocity for body in scene.bodies], dtype=float)
         servo_count = 0 if model.servo is None else len(model.servo.body)
         evaluation = self._evaluate(
-            position, angle, velocity, angular_velocity, ContactMemory.empty() if self._needs_memory else None, step=0
+            position, angle, velocity, angular_velocity, ContactMemory.empty() if self.model.terms.memory else None, step=0
         )
         free = model.free
         coordinates = np.column_stack([position[free], angle[free]])
@@ -208,7 +203,7 @@ class Simulation:
             velocity=velocity,
             angular_velocity=angular_velocity,
             nordsieck=nordsieck,
-            memory=ContactMemory.empty() if self._needs_memory else None,
+            memory=ContactMemory.empty() if self.model.terms.memory else None,
             ledger=Ledger(previous_power=self._powers(evaluation, position, velocity, angular_velocity)),
             servo_speed=np.zeros(servo_count),
             body_force=evaluation.body_force,
@@ -334,7 +329,7 @@ class Simulation:
             )
             if contacts is not None:
                 self._check_overlap_depth(contacts, step)
-        elif self._uses_contacts:
+        elif model.terms.contacts:
             world = world_polygons(model.body_frame, model.monomer_body, position, angle)
             world_centroid = world_points(model.monomer_centroid, model.monomer_body, position, angle)
             contacts = self._detect(

@@ -72,25 +72,23 @@ class CompiledEngine:
     Parameters
     ----------
     model : refdem.model.Model
-    uses_contacts, needs_memory : bool
-        Whether the scene lists a contact effect, and keeps a contact memory (friction
-        springs or previous areas), as decided by the simulation.
+        Its ``terms`` say which contact terms run and whether a contact memory is kept.
     """
 
-    def __init__(self, model, uses_contacts: bool, needs_memory: bool):
+    def __init__(self, model):
         scene = model.scene
         law = scene.contact
-        effects = scene.effects
+        terms = model.terms
         self.model = model
-        self.needs_memory = needs_memory
+        self.needs_memory = terms.memory
         switches = {
-            "contacts": uses_contacts,
-            "normal_damping": "normal_damping" in effects,
-            "friction": "friction" in effects,
+            "contacts": terms.contacts,
+            "normal_damping": terms.damping is not None,
+            "friction": terms.friction is not None,
             "exact_area_rate": law.area_rate == "exact",
             "chord_midpoint": law.force_point == "chord_midpoint",
             "monomer_length": law.characteristic_length == "monomer",
-            "memory": needs_memory,
+            "memory": terms.memory,
             "gravity": model.gravity is not None,
             "pressure_servo": model.servo is not None,
         }

@@ -17,6 +17,27 @@ from __future__ import annotations
 
 import numpy as np
 
+CHORD_TOLERANCE = 1e-12
+"""An overlap has a chord when ``|G| > CHORD_TOLERANCE sqrt(A)``: a real chord is about as long
+as the overlap is wide (``|G| = L >= ~sqrt(A)``), while for a monomer inside the other G is the
+sum of a closed outline's edges, zero up to rounding."""
+
+
+def has_chord(gradient_x, gradient_y, area):
+    """Whether the overlap has a chord (False when one monomer contains the other), (C,) bool.
+
+    Without a chord the chord-midpoint force point is the overlap centroid
+    (docs/model.md#overlap-geometry, force point).
+
+    Parameters
+    ----------
+    gradient_x, gradient_y : array_like, shape (C,)
+        Area gradient G [m].
+    area : array_like, shape (C,)
+        Overlap area A [m²].
+    """
+    return np.hypot(gradient_x, gradient_y) > CHORD_TOLERANCE * np.sqrt(area)
+
 
 def reduced_mass(mass_p, mass_q):
     """Reduced mass ``m* = m_p m_q / (m_p + m_q)`` of the two bodies in contact [kg]."""

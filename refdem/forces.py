@@ -37,7 +37,8 @@ class ContactResult:
     force : ndarray, shape (C, 2)
         Force on Q (``second``) of each contact; P gets ``-force``.
     point : ndarray, shape (C, 2)
-        Force point (overlap centroid or chord midpoint).
+        Force point: the overlap centroid, or the chord midpoint (the centroid where the overlap
+        has no chord, :func:`refdem.contact.has_chord`).
     normal, tangent : ndarray, shape (C, 2)
         Unit normal (P towards Q) and tangent ``t = (-n_y, n_x)``.
     elastic, damping : ndarray, shape (C,)
@@ -92,7 +93,11 @@ def contact_forces(model, contacts: Contacts, state_arrays, world_centroid, spri
     body_q = model.monomer_body[contacts.second]
     normal = contacts.normal
     tangent = np.stack([-normal[:, 1], normal[:, 0]], axis=-1)
-    point = contacts.chord_midpoint if parameters.force_point == "chord_midpoint" else contacts.centroid
+    point = contacts.centroid
+    if parameters.force_point == "chord_midpoint":
+        gradient = contacts.area_gradient
+        chord = law.has_chord(gradient[:, 0], gradient[:, 1], contacts.area)
+        point = np.where(chord[:, None], contacts.chord_midpoint, contacts.centroid)
 
     if parameters.characteristic_length == "cluster":
         reference_p, reference_q = position[body_p], position[body_q]

@@ -17,6 +17,7 @@ from refdem import contact
 
 reduced_mass = njit(cache=True)(contact.reduced_mass)
 characteristic_length = njit(cache=True)(contact.characteristic_length)
+has_chord = njit(cache=True)(contact.has_chord)
 elastic_force = njit(cache=True)(contact.elastic_force)
 exact_area_rate = njit(cache=True)(contact.exact_area_rate)
 backward_area_rate = njit(cache=True)(contact.backward_area_rate)

@@ -118,7 +118,9 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
     reference_p = np.empty((contacts, 2))
     reference_q = np.empty((contacts, 2))
     for index in range(contacts):
-        offset = 8 if need_midpoint else 1
+        # the chord midpoint, or the centroid when the overlap has none (containment)
+        chord = need_midpoint and law.has_chord(overlap[index, 5], overlap[index, 6], overlap[index, 0])
+        offset = 8 if chord else 1
         point[index, 0] = overlap[index, offset]
         point[index, 1] = overlap[index, offset + 1]
         for side in range(2):

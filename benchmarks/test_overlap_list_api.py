@@ -20,10 +20,12 @@ from refdem.overlap_batch import overlap_packed
 from refdem.packed_polygons import PackedPolygons
 from test_overlap_kernel import PAIR_COUNT, dodecagon_pairs, make_dodecagon_pairs  # noqa: F401 (fixture)
 
-#: Median ratio list API (without points) / kernel on packed polygons, measured on the
-#: development machine (2 shared cores; 1.7–1.8 in CPU time, three runs at load 12–14); the
-#: gate allows 1.5 times as much for the noise.
-MEASURED_RATIO = 1.9
+#: Median ratio list API (without points) / vectorised kernel on packed polygons, measured on
+#: the development machine (2 shared cores; 1.02, 1.05, 1.02 in CPU time, three runs at load
+#: 5–6). Without points the list API validates and packs, then runs the compiled one-pair
+#: overlap (numba), about 4 times faster per pair than the vectorised kernel: validation and
+#: packing are now two thirds of its cost. The gate allows 1.5 times as much for the noise.
+MEASURED_RATIO = 1.05
 RATIO_MARGIN = 1.5
 
 

@@ -938,12 +938,15 @@ def overlap_many(
         array operations (no Python loop per polygon); otherwise polygon by polygon.
     with_points : bool
         Also compute the outline intersection points and the chord midpoint (about four
-        times the cost of the other fields); ``False`` leaves them None.
+        times the cost of the other fields); ``False`` leaves them None, and the other fields
+        come from the compiled one-pair overlap when numba is installed (a few times faster
+        than the vectorised kernel, within the same overlap tolerances).
 
     Returns
     -------
     OverlapBatch
-        ``overlap_packed(..., with_points=with_points)`` of the packed pairs.
+        ``overlap_packed(..., with_points=with_points)`` of the packed pairs, or the same
+        fields from :func:`refdem.compiled.overlap.overlap_pairs`.
 
     Raises
     ------
@@ -957,11 +960,46 @@ def overlap_many(
         )
     if len(polygons_p) == 0:
         raise ValueError("polygons_p and polygons_q are empty: need at least one pair")
-    return overlap_packed(
-        _validated_packing(polygons_p, "polygons_p"),
-        _validated_packing(polygons_q, "polygons_q"),
-        with_points=with_points,
+    packed_p = _validated_packing(polygons_p, "polygons_p")
+    packed_q = _validated_packing(polygons_q, "polygons_q")
+    if not with_points:
+        try:
+            from refdem.compiled.overlap import overlap_pairs
+        except ImportError:  # without numba: the vectorised kernel
+            pass
+        else:
+            return _compiled_overlaps(overlap_pairs, packed_p, packed_q)
+    return overlap_packed(packed_p, packed_q, with_points=with_points)
+
+
+def _compiled_overlaps(overlap_pairs, packed_p: PackedPolygons, packed_q: PackedPolygons) -> OverlapBatch:
+    """The fields without points of the pairs (P_b, Q_b) from the compiled one-pair overlap
+    :func:`refdem.compiled.overlap.overlap_pairs` (the plain overlap's algorithm, the same
+    conventions; results within the overlap tolerances of the vectorised kernel's)."""
+    vertex_slots = max(packed_p.x.shape[0], packed_q.x.shape[0])
+    x = np.concatenate([_padded(packed_p.x, vertex_slots).T, _padded(packed_q.x, vertex_slots).T])
+    y = np.concatenate([_padded(packed_p.y, vertex_slots).T, _padded(packed_q.y, vertex_slots).T])
+    pairs = len(packed_p.count)
+    rows = overlap_pairs(x, y, np.concatenate([packed_p.count, packed_q.count]).astype(np.int64),
+                         np.arange(pairs, dtype=np.int64), np.arange(pairs, 2 * pairs, dtype=np.int64), False)
+    gradient = rows[:, 5:7]
+    return OverlapBatch(
+        area=rows[:, 0],
+        centroid=rows[:, 1:3],
+        area_gradient=gradient,
+        area_rate_moment=rows[:, 7],
+        chord_length=_length(gradient[:, 0], gradient[:, 1]),
+        normal=rows[:, 3:5],
+        chord_midpoint=None,
+        point_count=None,
+        points=None,
     )
+
+
+def _padded(coordinates: np.ndarray, vertex_slots: int) -> np.ndarray:
+    """Packed coordinates (n_max, M) padded to ``vertex_slots`` rows with copies of vertex 0."""
+    missing = vertex_slots - coordinates.shape[0]
+    return coordinates if missing == 0 else np.concatenate([coordinates, np.repeat(coordinates[:1], missing, axis=0)])
 
 
 def _validated_packing(polygons, name: str) -> PackedPolygons:

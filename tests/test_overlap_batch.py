@@ -74,18 +74,20 @@ def random_pairs(seed: int, count: int, sizes=(1e-6, 1.0), offset: float = 0.0):
 
 
 def row(batch: OverlapBatch, index: int) -> dict:
-    """The fields of one pair of a batch, as a dict of arrays / floats."""
-    count = int(batch.point_count[index])
-    return {
+    """The fields of one pair of a batch, as a dict of arrays / floats (without
+    ``chord_midpoint`` and ``points`` when the batch has none)."""
+    fields = {
         "area": float(batch.area[index]),
         "centroid": batch.centroid[index],
         "area_gradient": batch.area_gradient[index],
         "area_rate_moment": float(batch.area_rate_moment[index]),
         "chord_length": float(batch.chord_length[index]),
         "normal": batch.normal[index],
-        "chord_midpoint": batch.chord_midpoint[index],
-        "points": batch.points[index, :count],
     }
+    if batch.points is not None:
+        fields["chord_midpoint"] = batch.chord_midpoint[index]
+        fields["points"] = batch.points[index, : int(batch.point_count[index])]
+    return fields
 
 
 # ----------------------------------------------------------------------------------------
@@ -166,6 +168,8 @@ def assert_agrees_with_plain(batch_row: dict, polygon_p: np.ndarray, polygon_q: 
         assert np.abs(batch_row["normal"] - plain.normal).max() <= 1e-15 + bound.coordinate(
             plain.centroid
         ) / max(centre_distance, bound.scale)
+    if "points" not in batch_row:
+        return
     midpoint_error = np.abs(batch_row["chord_midpoint"] - plain.chord_midpoint).max()
     assert midpoint_error <= bound.midpoint(plain.chord_midpoint)
     points_bound = bound.coordinate(plain.points) if len(plain.points) else 0.0
@@ -183,6 +187,8 @@ def assert_agrees_with_exact(batch_row: dict, polygon_p: np.ndarray, polygon_q: 
     gradient = np.array([float(v) for v in exact.area_gradient])
     assert np.abs(batch_row["area_gradient"] - gradient).max() <= bound.length()
     assert batch_row["area_rate_moment"] == pytest.approx(float(exact.area_rate_moment), abs=bound.moment())
+    if "points" not in batch_row:
+        return
     points = np.array([[float(x), float(y)] for x, y in exact.points]).reshape(-1, 2)
     assert_same_points(batch_row["points"], points, bound.coordinate(points) if len(points) else 0.0)
 
@@ -247,12 +253,13 @@ def transformed_catalogue(size: float, offset: float):
     return names, polygons_p, polygons_q, counts
 
 
+@pytest.mark.parametrize("with_points", [True, False], ids=["with points", "without points"])
 @pytest.mark.parametrize("transform", list(TRANSFORMS))
-def test_catalogue_agrees_with_plain_and_exact(transform):
+def test_catalogue_agrees_with_plain_and_exact(transform, with_points):
     size, offset = TRANSFORMS[transform]
     names, polygons_p, polygons_q, counts = transformed_catalogue(size, offset)
     # One batch with mixed vertex counts (triangles, squares, dodecagons).
-    batch = overlap_many(polygons_p, polygons_q)
+    batch = overlap_many(polygons_p, polygons_q, with_points=with_points)
     for index, name in enumerate(names):
         batch_row = row(batch, index)
         assert all(np.all(np.isfinite(value)) for value in batch_row.values()), name
@@ -262,7 +269,8 @@ def test_catalogue_agrees_with_plain_and_exact(transform):
             assert batch_row["area"] == 0.0, name
         else:
             assert batch_row["area"] > 0.0, name
-            assert len(batch_row["points"]) == counts[index], name
+            if with_points:
+                assert len(batch_row["points"]) == counts[index], name
 
 
 def test_catalogue_one_pair_per_call_equals_batch():
@@ -319,10 +327,11 @@ def test_hexagram_points_alternate_between_the_triangles():
 # random generic pairs
 
 
+@pytest.mark.parametrize("with_points", [True, False], ids=["with points", "without points"])
 @pytest.mark.parametrize("offset", [0.0, 1e4])
-def test_random_pairs_agree_with_plain(offset):
+def test_random_pairs_agree_with_plain(offset, with_points):
     polygons_p, polygons_q = random_pairs(seed=11 if offset else 7, count=300, offset=offset)
-    batch = overlap_many(polygons_p, polygons_q)
+    batch = overlap_many(polygons_p, polygons_q, with_points=with_points)
     assert np.count_nonzero(batch.area) > 100  # most pairs overlap, some do not
     for index in range(len(polygons_p)):
         assert_agrees_with_plain(row(batch, index), polygons_p[index], polygons_q[index])
@@ -635,12 +644,16 @@ def test_overlap_many_with_equal_vertex_counts_equals_the_packed_kernel():
 
 
 def test_overlap_many_without_points_leaves_them_out():
-    polygons_p, polygons_q = _dodecagon_pairs(5)
+    # without points the fields come from the compiled one-pair overlap (numba installed):
+    # the same overlaps as the vectorised kernel within the overlap tolerances
+    polygons_p, polygons_q = _dodecagon_pairs(40)
     with_points = overlap_many(polygons_p, polygons_q)
     without = overlap_many(polygons_p, polygons_q, with_points=False)
     assert without.points is None and without.point_count is None and without.chord_midpoint is None
-    for field in ("area", "centroid", "area_gradient", "area_rate_moment", "normal", "chord_length"):
-        np.testing.assert_array_equal(getattr(without, field), getattr(with_points, field), err_msg=field)
+    assert with_points.area.max() > 0.0 and (with_points.area == 0.0).any()
+    for index in range(len(polygons_p)):
+        assert_agrees_with_plain(row(without, index), polygons_p[index], polygons_q[index])
+        np.testing.assert_array_equal(without.area[index] > 0.0, with_points.area[index] > 0.0)
 
 
 @pytest.mark.parametrize("ragged", [False, True])

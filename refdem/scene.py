@@ -271,10 +271,18 @@ def _choice(value: Any, choices: tuple, where: str) -> str:
     return value
 
 
-def _boolean(value: Any, where: str) -> bool:
-    if not isinstance(value, bool):
-        raise SceneError(f"{where}: expected true or false, got {value!r}")
+def _of_type(value: Any, kind: type, expected: str, where: str):
+    if not isinstance(value, kind):
+        raise SceneError(f"{where}: expected {expected}, got {value!r}")
     return value
+
+
+def _boolean(value: Any, where: str) -> bool:
+    return _of_type(value, bool, "true or false", where)
+
+
+def _text(value: Any, where: str) -> str:
+    return _of_type(value, str, "a string", where)
 
 
 def _vector(value: Any, where: str) -> np.ndarray:
@@ -288,12 +296,6 @@ def _vector(value: Any, where: str) -> np.ndarray:
     if not np.all(np.isfinite(vector)):
         raise SceneError(f"{where}: must be finite, got {value!r}")
     return vector
-
-
-def _text(value: Any, where: str) -> str:
-    if not isinstance(value, str):
-        raise SceneError(f"{where}: expected a string, got {value!r}")
-    return value
 
 
 def _vertices(value: Any, where: str) -> np.ndarray:

@@ -109,8 +109,11 @@ class Simulation:
         )
         self._compiled = None
         if engine == "compiled":
-            from refdem.compiled.engine import CompiledEngine
-
+            try:
+                from refdem.compiled.engine import CompiledEngine
+            except ImportError as error:
+                raise ValueError(f"the compiled engine needs numba, which cannot be imported ({error}); "
+                                 "install it (pip install numba) or use engine 'vectorized'") from None
             self._compiled = CompiledEngine(self.model, self._uses_contacts, self._needs_memory)
         self._servo_gap_monomers = {}
         if self.model.servo is not None:

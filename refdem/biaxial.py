@@ -13,8 +13,11 @@ variant and documented in ``docs/biaxial.md``:
    ``sigma3`` (checked every ``output_every`` steps, after at least ``min_settle_time``), or
    at ``max_settle_time``.
 3. **Compression** — the lid moves down at ``lid_speed`` (0.01 m/s); the side walls stay at
-   ``sigma3``. Strain ``eps1 = (h0 - h)/h0`` from that moment; the lid stress
-   ``sigma1 = F_lid / width`` is measured every ``output_every`` steps (paper: every 1000).
+   ``sigma3``. The compression continues the prepared state: positions, velocities, the Gear
+   integrator's Nordsieck vectors, the Cundall–Strack springs, the side walls' servo speeds and
+   the energy ledger carry over; only the lid's kind changes (servo → driven). Strain
+   ``eps1 = (h0 - h)/h0`` from that moment; the lid stress ``sigma1 = F_lid / width`` is
+   measured every ``output_every`` steps (paper: every 1000).
 """
 
 from __future__ import annotations
@@ -31,6 +34,10 @@ from refdem.io import load_npz, save_npz
 from refdem.runner import run_with_output
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
 from refdem.simulation import Simulation
+from refdem.state import State
+
+PREPARED_STATE_PREFIX = "state_"
+"""Keys of ``prepared.npz`` holding the full simulation state at the end of the preparation."""
 
 WALL_THICKNESS_FACTOR = 4.0
 """Walls are this many base radii thick: far thicker than any overlap, so nothing tunnels."""
@@ -283,15 +290,46 @@ def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False) -> dict:
         "position": state.position[4:], "angle": state.angle[4:],
         "velocity": state.velocity[4:], "angular_velocity": state.angular_velocity[4:],
         "walls": state.position[:4], "time": np.array(state.time), "settled": np.array(settled(simulation)),
+        "servo_body": simulation.model.servo.body,
     }
+    prepared.update({PREPARED_STATE_PREFIX + key: value for key, value in state.to_arrays().items()})
     save_npz(prepared_path, prepared)
     return prepared
+
+
+def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.ndarray) -> State:
+    """The prepared state as the first state of the compression ``simulation``.
+
+    Everything of the preparation's last step carries over (positions, velocities, Nordsieck
+    vectors of the free bodies, contact springs and areas, energy ledger, forces); the lid,
+    servo-driven until now, moves at ``lid_velocity`` (2,) [m/s]; the side walls keep their
+    servo speeds. Step and time restart at 0.
+
+    Parameters
+    ----------
+    simulation : Simulation
+        The compression simulation (same bodies, in the same order, as the preparation).
+    prepared : dict
+        What :func:`prepare` returns.
+    """
+    arrays = {key[len(PREPARED_STATE_PREFIX):]: value for key, value in prepared.items()
+              if key.startswith(PREPARED_STATE_PREFIX)}
+    if not arrays:
+        raise ValueError("prepared.npz holds no simulation state to continue from; delete it to prepare again")
+    previous = State.from_arrays(arrays)
+    lid = CellGeometry.lid
+    velocity = previous.velocity.copy()
+    velocity[lid] = lid_velocity
+    servo_speed_of = dict(zip(np.asarray(prepared["servo_body"]).tolist(), previous.servo_speed))
+    servo_speed = np.array([servo_speed_of[int(body)] for body in simulation.model.servo.body])
+    return replace(previous, step=0, time=0.0, velocity=velocity, servo_speed=servo_speed)
 
 
 def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False):
     """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
     scene = cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"])
     simulation = Simulation(scene)
+    simulation.state = continued_state(simulation, prepared, np.array([0.0, -cell.lid_speed]))
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
     initial_height = float(prepared["walls"][1, 1] - prepared["walls"][0, 1] - thickness)
     steps = int(math.ceil(cell.max_strain * initial_height / cell.lid_speed / simulation.dt))

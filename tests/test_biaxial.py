@@ -5,6 +5,7 @@ import pytest
 
 from refdem.biaxial import BiaxialCell, align_on_linear_regime, cell_scene
 from refdem.model import build_model
+from refdem.simulation import Simulation
 
 
 def test_alignment_puts_the_linear_regime_through_the_baseline_at_zero_strain():
@@ -85,3 +86,66 @@ def test_a_packing_is_prepared_only_at_rest_and_under_the_lid(speed, lid_force, 
 
     cell = BiaxialCell(particles=4, settle_speed=2e-3, side_pressure=1e4)
     assert is_settled(_StubSimulation(speed, lid_force), cell, thickness=0.0) is expected
+
+
+TINY_CELL = BiaxialCell(particles=9, dt_fraction=0.1, output_every=20, min_settle_time=0.02, max_settle_time=0.06,
+                        max_strain=0.003, lid_speed=0.05)
+"""Nine particles, a 0.06 s preparation (about 1400 steps) and a 0.3 % compression: seconds."""
+
+
+def test_the_compression_starts_from_the_prepared_springs_and_nordsieck_vectors(tmp_path, monkeypatch):
+    from refdem import biaxial
+    from refdem.state import State
+
+    prepared = biaxial.prepare(TINY_CELL, tmp_path)
+    end_of_preparation = State.from_arrays({key[len("state_"):]: value for key, value in prepared.items()
+                                            if key.startswith("state_")})
+    assert np.count_nonzero(end_of_preparation.memory.spring) > 0  # live tangential springs to carry over
+    started = {}
+
+    def capture(simulation, *arguments, **options):
+        started["state"] = simulation.state
+        started["model"] = simulation.model
+
+    monkeypatch.setattr(biaxial, "run_with_output", capture)
+    biaxial.compress(TINY_CELL, tmp_path, prepared)
+    first = started["state"]
+    assert first.step == 0
+    np.testing.assert_array_equal(first.memory.keys, end_of_preparation.memory.keys)
+    np.testing.assert_array_equal(first.memory.spring, end_of_preparation.memory.spring)
+    np.testing.assert_array_equal(first.nordsieck, end_of_preparation.nordsieck)
+    np.testing.assert_array_equal(first.position, end_of_preparation.position)
+    assert first.velocity[1].tolist() == [0.0, -TINY_CELL.lid_speed]  # only the lid's kind changed
+    side_walls = started["model"].servo.body.tolist()
+    assert side_walls == [2, 3]
+    np.testing.assert_array_equal(first.servo_speed, end_of_preparation.servo_speed[1:])  # servo order: lid, left, right
+
+
+def test_a_continued_compression_resumes_bit_for_bit(tmp_path, monkeypatch):
+    from refdem import biaxial
+    from refdem.io import read_csv
+    from refdem.runner import RunInterrupted
+
+    biaxial.run_cell(TINY_CELL, tmp_path / "whole")
+    original_step = Simulation.step
+    calls = {"count": 0}
+
+    def interrupt_once(simulation):
+        if simulation.scene.source["phase"] == "compression" and simulation.state.step == 25 and not calls["count"]:
+            calls["count"] += 1
+            raise KeyboardInterrupt
+        original_step(simulation)
+
+    monkeypatch.setattr(Simulation, "step", interrupt_once)
+    with pytest.raises(RunInterrupted):
+        biaxial.run_cell(TINY_CELL, tmp_path / "parts")
+    biaxial.run_cell(TINY_CELL, tmp_path / "parts")
+    assert calls["count"] == 1
+    for phase in ("preparation", "compression"):
+        whole = (tmp_path / "whole" / phase / "timeseries.csv").read_text()
+        assert (tmp_path / "parts" / phase / "timeseries.csv").read_text() == whole, phase
+    preparation = read_csv(tmp_path / "whole" / "preparation" / "timeseries.csv")
+    compression = read_csv(tmp_path / "whole" / "compression" / "timeseries.csv")
+    # the first compression row is the last prepared state: same lid force, same friction ledger
+    assert compression["lid_fy"][0] == preparation["lid_fy"][-1]
+    assert compression["friction"][0] == preparation["friction"][-1]

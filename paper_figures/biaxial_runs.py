@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from refdem.biaxial import BiaxialCell, align_on_linear_regime, cell_scene, run_cell
+from refdem.biaxial import BiaxialCell, cell_scene, run_cell
+from refdem.metrics import align_on_linear_regime
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.runner import load_checkpoint
 from refdem.simulation import Simulation, SimulationError

@@ -347,38 +347,3 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False):
     prepared = prepare(cell, out_dir, progress=progress)
     return compress(cell, out_dir, prepared, progress=progress)
 
-
-def align_on_linear_regime(strain, stress, baseline=0.0, low=0.2, high=0.6):
-    """Shift a stress–strain curve so that its linear regime starts at zero strain.
-
-    A straight line is fitted to the first rise of the stress above ``baseline`` from ``low``
-    to ``high`` times the peak's (the contiguous run of samples from the first one above
-    ``low`` to the last one before ``high`` is passed); the strain is shifted so that this line
-    passes through ``sigma1 = baseline`` at ``eps1 = 0`` (SPEC §5 with the baseline of the
-    isotropic state: the lid stress starts at ``sigma3``, not at zero, so aligning on
-    ``sigma1 = 0`` would shift every curve by ``sigma3 / stiffness``).
-
-    Parameters
-    ----------
-    strain, stress : array_like, shape (K,)
-    baseline : float
-        Stress of the unloaded state, ``sigma3`` for the biaxial cell [N/m].
-
-    Returns
-    -------
-    shifted_strain : ndarray, shape (K,)
-    stiffness : float
-        Slope of the fitted line [N/m] (SPEC §5: stiffness); NaN if the regime has fewer than
-        two points (the curve is then only shifted to start at zero).
-    """
-    strain = np.asarray(strain, dtype=float)
-    excess = np.asarray(stress, dtype=float) - baseline
-    peak_stress = float(excess.max())
-    start = int(np.argmax(excess >= low * peak_stress))
-    past_high = np.flatnonzero(excess[start:] > high * peak_stress)
-    stop = start + (int(past_high[0]) if len(past_high) else len(excess) - start)
-    window = np.arange(start, stop)  # the first rise through the band: later dips are not the linear regime
-    if len(window) < 2:
-        return strain - strain[0], float("nan")
-    slope, intercept = np.polyfit(strain[window], excess[window], 1)
-    return strain + intercept / slope, float(slope)

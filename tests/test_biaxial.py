@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from refdem.biaxial import BiaxialCell, align_on_linear_regime, cell_scene
+from refdem.biaxial import BiaxialCell, cell_scene
+from refdem.metrics import align_on_linear_regime
 from refdem.model import build_model
 from refdem.simulation import Simulation
 

@@ -23,6 +23,7 @@ variant and documented in ``docs/biaxial.md``:
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -31,6 +32,7 @@ import numpy as np
 from refdem import shapes
 from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
+from refdem.run_summary import write_summary
 from refdem.runner import run_with_output
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
 from refdem.simulation import Simulation
@@ -38,6 +40,9 @@ from refdem.state import State
 
 PREPARED_STATE_PREFIX = "state_"
 """Keys of ``prepared.npz`` holding the full simulation state at the end of the preparation."""
+
+PREPARATIONS = ("servo", "frictionless")
+"""How the packing is compacted: with the cell's friction, or with μ = 0 (see BiaxialCell)."""
 
 WALL_THICKNESS_FACTOR = 4.0
 """Walls are this many base radii thick: far thicker than any overlap, so nothing tunnels."""
@@ -74,6 +79,15 @@ class BiaxialCell:
         Steps between samples (paper: 1000).
     settle_speed, min_settle_time, max_settle_time : float
         End of the preparation: rms speed [m/s] and time bounds [s].
+    preparation : {"servo", "frictionless"}
+        ``"servo"``: the packing is compacted with the cell's friction ``friction``;
+        ``"frictionless"``: with μ = 0 (a denser packing), the cell's μ from the start of the
+        compression.
+    gear_values : {3, 5}
+        Values of the Gear predictor–corrector (paper: 3).
+    tangential_damping : float
+        Viscous damping of the Cundall–Strack spring (docs/model.md, contact law); 0 leaves
+        the spring undamped.
     """
 
     particles: int = 1400
@@ -97,6 +111,9 @@ class BiaxialCell:
     friction: float = 0.6
     damping: float = 0.3
     servo_mass_factor: float = 0.002
+    preparation: str = "servo"
+    gear_values: int = 3
+    tangential_damping: float = 0.0
 
     def __post_init__(self):
         if self.particles < 4:
@@ -109,6 +126,12 @@ class BiaxialCell:
             raise ValueError(f"--monomers must be 1, 2 or 4, got {self.monomers}")
         if self.monomers == 1 and self.constriction > 0:
             raise ValueError("a constricted particle needs --monomers 4 (or 2 below 13.4 %)")
+        if self.preparation not in PREPARATIONS:
+            raise ValueError(f"--preparation must be one of {', '.join(PREPARATIONS)}, got {self.preparation!r}")
+        if self.gear_values not in (3, 5):
+            raise ValueError(f"--gear-values must be 3 or 5, got {self.gear_values}")
+        if self.tangential_damping < 0:
+            raise ValueError(f"--tangential-damping must not be negative, got {self.tangential_damping}")
         for name in ("lid_speed", "side_pressure", "max_strain", "youngs_modulus", "dt_fraction"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')} must be positive, got {getattr(self, name)}")
@@ -208,9 +231,11 @@ def cell_scene(cell: BiaxialCell, phase: str, particle_state=None, wall_state=No
     return Scene(
         bodies=tuple(walls + particles),
         effects=frozenset({"gravity", "normal_elastic", "normal_damping", "friction", "walls", "pressure_servo"}),
-        contact=ContactLaw(youngs_modulus=cell.youngs_modulus, damping=cell.damping, friction=cell.friction,
+        contact=ContactLaw(youngs_modulus=cell.youngs_modulus, damping=cell.damping,
+                           friction=0.0 if phase == "preparation" and cell.preparation == "frictionless" else cell.friction,
+                           tangential_damping=cell.tangential_damping,
                            characteristic_length=cell.characteristic_length),
-        integration=Integration(dt_fraction=cell.dt_fraction),
+        integration=Integration(dt_fraction=cell.dt_fraction, gear_values=cell.gear_values),
         output=Output(every=cell.output_every),
         gravity=(0.0, -cell.gravity),
         density=cell.density,
@@ -268,19 +293,23 @@ def _rms_speed(simulation: Simulation) -> float:
     return float(np.sqrt(np.mean(np.sum(simulation.state.velocity[free] ** 2, axis=1))))
 
 
-def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False) -> dict:
-    """Run (or reload) the preparation; returns the prepared state (``prepared.npz``)."""
+def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: str = "vectorized") -> dict:
+    """Run (or reload) the preparation; returns the prepared state (``prepared.npz``).
+
+    Besides the state it records the wall and CPU seconds of the call that finished it.
+    """
     prepared_path = out_dir / "prepared.npz"
     if prepared_path.exists():
         return load_npz(prepared_path)
-    simulation = Simulation(cell_scene(cell, "preparation"))
+    simulation = Simulation(cell_scene(cell, "preparation"), engine=engine)
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
     minimum_steps = int(cell.min_settle_time / simulation.dt)
 
     def settled(simulation: Simulation) -> bool:
         return simulation.state.step >= minimum_steps and is_settled(simulation, cell, thickness)
 
-    run_with_output(
+    cpu_started = time.process_time()
+    result = run_with_output(
         simulation, out_dir / "preparation", int(cell.max_settle_time / simulation.dt), resume=True,
         observers=(cell_observer(thickness, None),), progress=progress, stop_when=settled,
         describe=lambda s: f"preparation, rms speed {_rms_speed(s):.2e} m/s",
@@ -291,6 +320,7 @@ def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False) -> dict:
         "velocity": state.velocity[4:], "angular_velocity": state.angular_velocity[4:],
         "walls": state.position[:4], "time": np.array(state.time), "settled": np.array(settled(simulation)),
         "servo_body": simulation.model.servo.body,
+        "wall_seconds": np.array(result.seconds), "cpu_seconds": np.array(time.process_time() - cpu_started),
     }
     prepared.update({PREPARED_STATE_PREFIX + key: value for key, value in state.to_arrays().items()})
     save_npz(prepared_path, prepared)
@@ -325,13 +355,31 @@ def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.nda
     return replace(previous, step=0, time=0.0, velocity=velocity, servo_speed=servo_speed)
 
 
-def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False):
-    """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
+def compression_simulation(cell: BiaxialCell, prepared: dict, engine: str = "vectorized") -> Simulation:
+    """The compression of ``cell`` at its first step, continuing the ``prepared`` state."""
     scene = cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"])
-    simulation = Simulation(scene)
+    simulation = Simulation(scene, engine=engine)
     simulation.state = continued_state(simulation, prepared, np.array([0.0, -cell.lid_speed]))
+    return simulation
+
+
+def prepared_dimensions(prepared: dict) -> tuple[float, float]:
+    """Inner width and height [m] of the cell at the end of the preparation."""
+    walls = np.asarray(prepared["walls"])
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
-    initial_height = float(prepared["walls"][1, 1] - prepared["walls"][0, 1] - thickness)
+    return float(walls[3, 0] - walls[2, 0] - thickness), float(walls[1, 1] - walls[0, 1] - thickness)
+
+
+def solid_area(cell: BiaxialCell) -> float:
+    """Total area of the cell's particles [m²]."""
+    return float(sum(template.area for template in _particle_templates(cell)[0]))
+
+
+def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str = "vectorized"):
+    """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
+    simulation = compression_simulation(cell, prepared, engine)
+    thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
+    initial_height = prepared_dimensions(prepared)[1]
     steps = int(math.ceil(cell.max_strain * initial_height / cell.lid_speed / simulation.dt))
     observer = cell_observer(thickness, initial_height)
     return run_with_output(
@@ -340,10 +388,18 @@ def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = 
     )
 
 
-def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False):
-    """Preparation then compression in ``out_dir``; both resume from what is already there."""
+def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str = "vectorized"):
+    """Preparation then compression in ``out_dir``, then ``summary.json``; both phases resume
+    from what is already there.
+
+    ``summary.json`` (:mod:`refdem.run_summary`) holds every strength measure, σ3's
+    statistics, the servo's expected lag and the phases' wall and CPU seconds.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    prepared = prepare(cell, out_dir, progress=progress)
-    return compress(cell, out_dir, prepared, progress=progress)
-
+    prepared = prepare(cell, out_dir, progress=progress, engine=engine)
+    cpu_started = time.process_time()
+    result = compress(cell, out_dir, prepared, progress=progress, engine=engine)
+    write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine, result,
+                  time.process_time() - cpu_started)
+    return result

@@ -150,3 +150,27 @@ def test_a_continued_compression_resumes_bit_for_bit(tmp_path, monkeypatch):
     # the first compression row is the last prepared state: same lid force, same friction ledger
     assert compression["lid_fy"][0] == preparation["lid_fy"][-1]
     assert compression["friction"][0] == preparation["friction"][-1]
+
+
+def test_the_run_summary_reports_the_side_stress_and_every_measure(tmp_path):
+    from refdem import biaxial, metrics
+    from refdem.io import read_csv
+    from refdem.run_summary import read_summary
+
+    biaxial.run_cell(TINY_CELL, tmp_path)
+    summary = read_summary(tmp_path)
+    compression = read_csv(tmp_path / "compression" / "timeseries.csv")
+    both_walls = np.concatenate([compression["sigma3_left"], compression["sigma3_right"]])
+    measures = summary["measures"]
+    assert measures["sigma3_mean"] == pytest.approx(np.mean(both_walls), rel=1e-12)
+    assert measures["sigma3_sd"] == pytest.approx(np.std(both_walls), rel=1e-12)
+    assert (measures["sigma3_min"], measures["sigma3_max"]) == (both_walls.min(), both_walls.max())
+    assert set(metrics.MEASURE_NAMES) <= set(measures)
+    assert measures["peak_deviator"] == pytest.approx(
+        np.max(compression["sigma1"] - 0.5 * (compression["sigma3_left"] + compression["sigma3_right"])), rel=1e-12)
+    areas = sum(body.template.area for body in cell_scene(TINY_CELL, "preparation").bodies[4:])
+    preparation = read_csv(tmp_path / "preparation" / "timeseries.csv")
+    assert summary["preparation"]["packing_fraction"] == pytest.approx(
+        areas / (preparation["width"][-1] * preparation["height"][-1]), rel=1e-9)
+    assert summary["preparation"]["coordination"] == pytest.approx(preparation["coordination"][-1], rel=1e-12)
+    assert summary["compression"]["steps"] == compression["step"][-1]

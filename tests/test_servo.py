@@ -64,3 +64,41 @@ def test_side_walls_settle_at_the_prescribed_pressure():
     # the grains push the left wall towards -x and the right wall towards +x
     stress = np.array([-forces[:, 0].mean(), forces[:, 1].mean()]) / HEIGHT
     np.testing.assert_allclose(stress, PRESSURE, rtol=0.01)  # the brief's 1 % criterion
+
+
+def test_during_a_compression_the_side_walls_lag_by_the_servo_mobility(tmp_path):
+    """Paper eq. (4): a wall moving at v needs p l + F = M v / dt, so sigma3 = -F / l exceeds p
+    by M v / (dt l) while the cell widens. The lag is bounded by M / dt and the lid speed u:
+    at constant volume each side wall moves out at u w / (2 h); twice that bounds it."""
+    from refdem import shapes
+    from refdem.biaxial import (WALL_THICKNESS_FACTOR, BiaxialCell, cell_dimensions, compression_simulation,
+                                prepare, prepared_dimensions)
+    from refdem.run_summary import expected_sigma3_offset
+
+    cell = BiaxialCell(particles=36, dt_fraction=0.1, output_every=50, min_settle_time=0.05, max_settle_time=0.3,
+                       settle_speed=1e-2, max_strain=0.02, lid_speed=0.05)
+    prepared = prepare(cell, tmp_path)
+    assert bool(prepared["settled"])
+    simulation = compression_simulation(cell, prepared)
+    width, height = prepared_dimensions(prepared)
+    thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
+    side_stress, heights = [], []
+
+    def record(simulation):
+        inner_height = cell_dimensions(simulation, thickness)[1]
+        force = simulation.state.body_force
+        side_stress.extend([-force[2, 0] / inner_height, force[3, 0] / inner_height])
+        heights.append(inner_height)
+
+    start = simulation.state.position[[2, 3], 0].copy()
+    steps = int(np.ceil(cell.max_strain * height / cell.lid_speed / simulation.dt))
+    simulation.run(steps=steps, callback=record)
+    end = simulation.state.position[[2, 3], 0]
+    outward_speed = 0.5 * ((end[1] - start[1]) - (end[0] - start[0])) / (steps * simulation.dt)
+    mass, dt = simulation.model.servo.mass, simulation.dt
+    tolerance = mass * cell.lid_speed * (width / height) / (dt * height)
+    offset = float(np.mean(side_stress)) - cell.side_pressure
+    assert outward_speed > 0  # the sheared packing widens
+    assert abs(offset) <= tolerance  # measured: 69 N/m against 296 N/m
+    # the offset is the servo's lag (measured 69.4 against 69.2 N/m)
+    assert offset == pytest.approx(expected_sigma3_offset(mass, dt, outward_speed, float(np.mean(heights))), rel=0.05)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +23,7 @@ import numpy as np
 from refdem.biaxial import BiaxialCell, cell_scene, run_cell
 from refdem.metrics import align_on_linear_regime
 from refdem.io import load_npz, read_csv, write_figure_png
+from refdem.run_summary import read_summary
 from refdem.runner import load_checkpoint
 from refdem.simulation import Simulation, SimulationError
 
@@ -66,7 +67,16 @@ def run_dir(out_dir: str | Path, cell: BiaxialCell) -> Path:
 
 
 def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
-    """True when the compression of ``cell`` in ``folder`` has reached ``max_strain``."""
+    """True when the compression of ``cell`` in ``folder`` has reached ``max_strain``.
+
+    A run is finished when its ``summary.json`` belongs to ``cell`` (the summary is written
+    last, and it is committed with the CSVs, so a checkout without the binary states still
+    knows its finished runs), or, for runs without a summary, when ``compression/`` holds the
+    final state and the CSV reaches ``max_strain``.
+    """
+    summary = read_summary(folder)
+    if summary is not None:
+        return summary["cell"] == asdict(cell)
     compression = Path(folder) / "compression"
     if not (compression / "final_state.npz").exists() or not (compression / "timeseries.csv").exists():
         return False
@@ -74,7 +84,7 @@ def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
     return strain is not None and len(strain) > 0 and strain[-1] >= cell.max_strain * (1 - FINISHED_STRAIN_TOLERANCE)
 
 
-def run_one(cell: BiaxialCell, folder: str | Path) -> str:
+def run_one(cell: BiaxialCell, folder: str | Path, engine: str = "vectorized") -> str:
     """Run (or resume) one variant in ``folder`` unless it is finished; returns the folder.
 
     Raises
@@ -86,7 +96,7 @@ def run_one(cell: BiaxialCell, folder: str | Path) -> str:
     folder = Path(folder)
     if not is_finished(cell, folder):
         try:
-            run_cell(cell, folder)
+            run_cell(cell, folder, engine=engine)
         except SimulationError as error:
             raise RuntimeError(f"variant {cell.label} stopped: {error} (state in {folder})") from None
     return str(folder)
@@ -97,8 +107,13 @@ def _estimated_cost(cell: BiaxialCell) -> float:
     return cell.monomers * cell.particles * math.sqrt(cell.youngs_modulus) / cell.dt_fraction
 
 
-def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None) -> dict[str, Path]:
-    """Run every distinct cell of ``cells`` in ``out_dir/runs/<label>``.
+class RunsStopped(RuntimeError):
+    """Some runs of a set stopped (the others finished); the message names each."""
+
+
+def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None,
+                 engine: str = "vectorized", names=None, in_order: bool = False) -> dict[str, Path]:
+    """Run every distinct cell of ``cells`` in ``out_dir/runs/<name>``.
 
     Parameters
     ----------
@@ -107,49 +122,71 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         Local processes (ignored with ``scheduler``).
     scheduler : str, optional
         Address of a Dask scheduler (``"tcp://HOST:PORT"``); needs ``dask[distributed]``.
+    engine : str
+        The simulation engine of every run.
+    names : iterable of str, optional
+        Folder name of each cell (default: its ``label``).
+    in_order : bool
+        Start the runs in the given order (a priority order); by default the longest first.
 
     Returns
     -------
-    dict of label -> Path
+    dict of name -> Path
         The run folder of every cell.
 
     Raises
     ------
     ValueError
-        When two different cells have the same label (they would share a folder).
+        When two different cells have the same folder name.
+    RunsStopped
+        After every run has ended, when some of them stopped (naming them).
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
+    cells = list(cells)
+    names = [cell.label for cell in cells] if names is None else list(names)
     distinct = {}
-    for cell in cells:
-        if distinct.setdefault(cell.label, cell) != cell:
-            raise ValueError(f"two different cells share the folder name {cell.label!r} (the label leaves out "
-                             "lid_speed, max_strain, dt_fraction, ...); give them different seeds or out dirs")
-    folders = {label: run_dir(out_dir, cell) for label, cell in distinct.items()}
-    pending = sorted((cell for label, cell in distinct.items() if not is_finished(cell, folders[label])),
-                     key=_estimated_cost, reverse=True)
+    for name, cell in zip(names, cells):
+        if distinct.setdefault(name, cell) != cell:
+            raise ValueError(f"two different cells share the folder name {name!r} (the label leaves out "
+                             "lid_speed, max_strain, dt_fraction, ...); give them different seeds, names or out dirs")
+    folders = {name: Path(out_dir) / "runs" / name for name in distinct}
+    pending = [(name, cell) for name, cell in distinct.items() if not is_finished(cell, folders[name])]
+    if not in_order:
+        pending.sort(key=lambda item: _estimated_cost(item[1]), reverse=True)
     if not pending:
         return folders
     if scheduler is not None:
-        _run_on_dask(pending, folders, scheduler)
-    elif workers == 1 or len(pending) == 1:
-        for cell in pending:
-            run_one(cell, folders[cell.label])
+        _run_on_dask(pending, folders, scheduler, engine)
+        return folders
+    failures = []
+    if workers == 1 or len(pending) == 1:
+        for name, cell in pending:
+            try:
+                run_one(cell, folders[name], engine)
+            except RuntimeError as error:
+                failures.append(str(error))
     else:
         with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
-            for future in [pool.submit(run_one, cell, folders[cell.label]) for cell in pending]:
-                future.result()
+            futures = [pool.submit(run_one, cell, folders[name], engine) for name, cell in pending]
+            for future in futures:
+                try:
+                    future.result()
+                except RuntimeError as error:
+                    failures.append(str(error))
+    if failures:
+        raise RunsStopped("; ".join(failures))
     return folders
 
 
-def _run_on_dask(cells, folders, scheduler: str) -> None:
+def _run_on_dask(pending, folders, scheduler: str, engine: str) -> None:
     try:
         from distributed import Client
     except ImportError as error:
         raise ValueError("--scheduler needs dask[distributed] (pip install 'refdem[cluster]')") from error
     with Client(scheduler) as client:
-        futures = [client.submit(run_one, cell, str(folders[cell.label]), pure=False, key=f"refdem-{cell.label}")
-                   for cell in cells]
+        futures = [client.submit(run_one, cell, str(folders[name]), engine, pure=False, key=f"refdem-{name}")
+                   for name, cell in pending]
         client.gather(futures)
 
 

@@ -9,14 +9,14 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from paper_figures.biaxial_runs import load_curve, plot_curves, run_dir, strength, write_png
+from paper_figures.biaxial_runs import load_curve, plot_curves, strength, write_png
 from refdem.biaxial import BiaxialCell
 from refdem.io import atomic_write_text
 
 
-def compute(cells: list[BiaxialCell], out_dir: str | Path) -> dict:
-    """label -> (cell, Curve) of the finished runs of ``cells`` in ``out_dir``."""
-    return {cell.label: (cell, load_curve(run_dir(out_dir, cell))) for cell in cells}
+def compute(runs: dict[str, BiaxialCell], out_dir: str | Path) -> dict:
+    """name -> (cell, Curve) of the finished runs ``runs`` (folder name -> cell) in ``out_dir/runs``."""
+    return {name: (cell, load_curve(Path(out_dir) / "runs" / name)) for name, cell in runs.items()}
 
 
 def markdown(data: dict) -> str:
@@ -34,10 +34,10 @@ def markdown(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(cells: list[BiaxialCell], out_dir: str | Path, title: str) -> list[Path]:
-    """Write ``results.md`` and ``curves.png`` of the sweep into ``out_dir``."""
+def write(runs: dict[str, BiaxialCell], out_dir: str | Path, title: str) -> list[Path]:
+    """Write ``results.md`` and ``curves.png`` of the sweep's ``runs`` (name -> cell) into ``out_dir``."""
     out_dir = Path(out_dir)
-    data = compute(cells, out_dir)
+    data = compute(runs, out_dir)
     table = atomic_write_text(out_dir / "results.md", f"# {title}\n\n{markdown(data)}")
     # volumes relative to the start: particle areas differ between shape variants (c-X %)
     curves = {label: replace(curve, volume=curve.volume / curve.volume[0]) for label, (_, curve) in data.items()}

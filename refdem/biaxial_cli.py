@@ -12,7 +12,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from refdem.biaxial import BiaxialCell, run_cell
+from refdem.biaxial import PREPARATIONS, BiaxialCell, run_cell
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
 
@@ -31,6 +31,8 @@ def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--seed", type=int)
     group.add_argument("--max-strain", type=float, help="stop at this lid strain")
     group.add_argument("--lid-speed", type=float, help="[m/s], paper 0.01")
+    group.add_argument("--preparation", choices=PREPARATIONS,
+                       help="compact the packing with the cell's friction (servo, default) or with mu = 0 (frictionless)")
     group.add_argument("--paper", action="store_true",
                        help="start from the paper's cell (1400 particles, sample every 1000 steps, "
                             "10 %% strain) instead of the quick cell")
@@ -42,7 +44,7 @@ def cell_from_arguments(arguments, base: BiaxialCell | None = None) -> BiaxialCe
     changes = {
         name: getattr(arguments, name)
         for name in ("particles", "elongation", "constriction", "monomers", "characteristic_length",
-                     "youngs_modulus", "seed", "max_strain", "lid_speed")
+                     "youngs_modulus", "seed", "max_strain", "lid_speed", "preparation")
         if getattr(arguments, name, None) is not None
     }
     if changes.get("constriction", 0) and "monomers" not in changes:

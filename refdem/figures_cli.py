@@ -4,16 +4,28 @@
 [--scheduler ADDR]`` runs every biaxial variant the chosen figures need (once each, resumable, in
 ``DIR/runs/<label>``) and writes the PNGs and ``results.md`` into ``DIR``.
 
-``refdem sweep SWEEP.toml [--workers N] [--scheduler ADDR] [--out DIR]`` runs a list of
-cells, one ``[[runs]]`` table each with :class:`refdem.biaxial.BiaxialCell` fields, e.g.::
+``refdem figures --paper [--out DIR]`` writes the paper campaign's ``results.md`` and
+figures from the runs already in ``DIR/runs`` (it runs nothing; missing runs are listed as
+left).
+
+``refdem sweep SWEEP.toml [--workers N] [--scheduler ADDR] [--engine E] [--out DIR]`` runs a
+list of cells, one ``[[runs]]`` table each with :class:`refdem.biaxial.BiaxialCell` fields and
+an optional ``name`` (the run's folder, default the cell's label), in the file's order, e.g.::
+
+    report = "runs"
 
     [[runs]]
+    name = "small"
     particles = 16
     max_strain = 0.005
 
     [[runs]]
     particles = 16
     elongation = 1.8
+
+The optional top-level ``report`` names what is written from the finished runs: ``"runs"``
+(default: a table and the curves), ``"preparation"`` or ``"accuracy"`` (the two protocol
+studies), ``"paper"`` (the paper campaign's results and figures).
 """
 
 from __future__ import annotations
@@ -22,10 +34,11 @@ import argparse
 import sys
 import time
 import tomllib
-from dataclasses import fields, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
+from refdem.simulation import ENGINES
 
 FIGURE_MODULES = {
     "fig5": "paper_figures.fig5_cell",
@@ -76,43 +89,115 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     return written
 
 
-def load_sweep(path: str | Path) -> list[BiaxialCell]:
-    """The cells of a sweep file (``[[runs]]`` tables of BiaxialCell fields).
+REPORTS = ("runs", "preparation", "accuracy", "paper")
+"""Values of a sweep file's ``report`` key."""
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A sweep file: its runs (folder name -> cell, in file order) and its report."""
+
+    runs: dict
+    report: str = "runs"
+
+
+def read_sweep(path: str | Path) -> Sweep:
+    """The runs and the report of a sweep file.
 
     Raises
     ------
     ValueError
-        On a missing or empty ``runs`` list, any other top-level key, a key that is not a
-        BiaxialCell field (naming the run and the key), or a bad value.
+        On a missing or empty ``runs`` list, any other top-level key than ``report``, an
+        unknown report, a key that is neither a BiaxialCell field nor ``name`` (naming the run
+        and the key), a bad value, or two runs with one folder name.
     """
     with open(path, "rb") as stream:
         try:
             document = tomllib.load(stream)
         except tomllib.TOMLDecodeError as error:
             raise ValueError(f"{path}: not valid TOML: {error}") from None
-    extra = sorted(set(document) - {"runs"})
+    extra = sorted(set(document) - {"runs", "report"})
     if extra:
-        raise ValueError(f"{path}: unknown top-level key(s) {extra}; a sweep has only [[runs]] tables")
+        raise ValueError(f"{path}: unknown top-level key(s) {extra}; a sweep has [[runs]] tables and a report")
+    report = document.get("report", "runs")
+    if report not in REPORTS:
+        raise ValueError(f"{path}: report must be one of {', '.join(REPORTS)}, got {report!r}")
     runs = document.get("runs")
     if not isinstance(runs, list) or not runs or not all(isinstance(run, dict) for run in runs):
         raise ValueError(f"{path}: needs at least one [[runs]] table")
-    cells = []
+    cells = {}
     for index, run in enumerate(runs):
+        run = dict(run)
+        name = run.pop("name", None)
         unknown = sorted(set(run) - set(CELL_FIELDS))
         if unknown:
-            raise ValueError(f"{path}: runs[{index}] has unknown key(s) {unknown}; allowed: {list(CELL_FIELDS)}")
+            raise ValueError(f"{path}: runs[{index}] has unknown key(s) {unknown}; allowed: name, {list(CELL_FIELDS)}")
         try:
-            cells.append(BiaxialCell(**run))
+            cell = BiaxialCell(**run)
         except (TypeError, ValueError) as error:
             raise ValueError(f"{path}: runs[{index}]: {error}") from None
-    return cells
+        name = cell.label if name is None else name
+        if not isinstance(name, str) or not name or "/" in name:
+            raise ValueError(f"{path}: runs[{index}]: name must be a folder name, got {name!r}")
+        if name in cells:
+            raise ValueError(f"{path}: runs[{index}]: a second run named {name!r}")
+        cells[name] = cell
+    return Sweep(cells, report)
+
+
+def sweep_text(runs: dict, report: str = "runs", comments=(), explicit=()) -> str:
+    """The sweep file of ``runs`` (name -> cell; the inverse of :func:`read_sweep`): each run
+    with the fields named in ``explicit`` and those that differ from the BiaxialCell defaults."""
+    defaults = BiaxialCell()
+    lines = [f"# {comment}" if comment else "#" for comment in comments] + [f"report = {_toml_value(report)}", ""]
+    for name, cell in runs.items():
+        lines += ["[[runs]]", f"name = {_toml_value(name)}"]
+        lines += [f"{field} = {_toml_value(getattr(cell, field))}" for field in CELL_FIELDS
+                  if field in explicit or getattr(cell, field) != getattr(defaults, field)]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
+
+
+def load_sweep(path: str | Path) -> list[BiaxialCell]:
+    """The cells of a sweep file, in file order (see :func:`read_sweep`)."""
+    return list(read_sweep(path).runs.values())
+
+
+def write_sweep_report(sweep: Sweep, out_dir: Path, title: str) -> list[Path]:
+    """The report the sweep names, from its finished runs in ``out_dir/runs``."""
+    if sweep.report == "paper":
+        from paper_figures import paper_report
+
+        return paper_report.write(out_dir)
+    if sweep.report in ("preparation", "accuracy"):
+        from paper_figures import protocol_studies
+
+        return protocol_studies.write(sweep.report, sweep.runs, out_dir)
+    from paper_figures import sweep_report
+
+    return sweep_report.write(sweep.runs, out_dir, title)
 
 
 def _command_figures(arguments) -> int:
+    started = time.perf_counter()
+    if arguments.paper:
+        from paper_figures import paper_report
+
+        for path in paper_report.write(Path(arguments.out or "figures-paper")):
+            print(path)
+        print(f"[refdem] paper results written in {time.perf_counter() - started:.0f} s", file=sys.stderr)
+        return 0
     mode = "full" if arguments.full else "quick"
     names = arguments.only or list(FIGURE_MODULES)
     out_dir = Path(arguments.out or f"figures-{mode}")
-    started = time.perf_counter()
     for path in run_figures(names, mode, out_dir, arguments.workers, arguments.scheduler, arguments.seeds):
         print(path)
     print(f"[refdem] figures ({mode}) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
@@ -120,18 +205,24 @@ def _command_figures(arguments) -> int:
 
 
 def _command_sweep(arguments) -> int:
-    from paper_figures import sweep_report
-    from paper_figures.biaxial_runs import run_variants
+    from paper_figures.biaxial_runs import RunsStopped, run_variants
 
-    cells = load_sweep(arguments.sweep)
+    sweep = read_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")
     started = time.perf_counter()
-    for label, folder in run_variants(cells, out_dir, arguments.workers, arguments.scheduler).items():
-        print(f"{label}\t{folder}")
-    for path in sweep_report.write(cells, out_dir, f"Sweep {Path(arguments.sweep).name}"):
+    status = 0
+    try:
+        folders = run_variants(sweep.runs.values(), out_dir, arguments.workers, arguments.scheduler,
+                               engine=arguments.engine, names=sweep.runs, in_order=True)
+        for name, folder in folders.items():
+            print(f"{name}\t{folder}")
+    except RunsStopped as stopped:
+        print(f"[refdem] runs stopped: {stopped}", file=sys.stderr)
+        status = 3
+    for path in write_sweep_report(sweep, out_dir, f"Sweep {Path(arguments.sweep).name}"):
         print(path)
-    print(f"[refdem] sweep of {len(cells)} run(s) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
-    return 0
+    print(f"[refdem] sweep of {len(sweep.runs)} run(s) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
+    return status
 
 
 def _workers(text: str) -> int:
@@ -152,6 +243,8 @@ def register(commands) -> None:
     size = figures.add_mutually_exclusive_group()
     size.add_argument("--quick", action="store_true", help="CI size (default)")
     size.add_argument("--full", action="store_true", help="the paper's size: 1400 particles (hours)")
+    size.add_argument("--paper", action="store_true",
+                      help="only write the paper campaign's results.md and figures from the runs in --out")
     figures.add_argument("--out", default=None, help="output folder (default figures-quick / figures-full)")
     figures.add_argument("--only", nargs="+", metavar="NAME", choices=sorted(FIGURE_MODULES),
                          help=f"only these figures: {', '.join(FIGURE_MODULES)}")
@@ -163,5 +256,6 @@ def register(commands) -> None:
     sweep = commands.add_parser("sweep", help="run a TOML list of biaxial cells in parallel (resumable)")
     sweep.add_argument("sweep", help="sweep file with [[runs]] tables of BiaxialCell fields")
     sweep.add_argument("--out", default=None, help="output folder (default sweep-<file name>)")
+    sweep.add_argument("--engine", choices=ENGINES, default="vectorized", help="simulation engine of every run")
     _add_execution_arguments(sweep)
     sweep.set_defaults(handler=_command_sweep)

@@ -318,17 +318,21 @@ def ratio_interval(numerator, denominator, paired: bool = True, confidence: floa
 
 @dataclass(frozen=True)
 class Verdict:
-    """``"reproduced"``, ``"not reproduced"`` or ``"undecided"``, and for the last the number
-    of seeds that would decide it at the observed spread (None when no finite number would)."""
+    """``"reproduced"``, ``"not reproduced"`` or ``"undecided"``; for the last the number of
+    seeds that would decide it at the observed spread (None when no number would, or when
+    there is no spread yet: fewer than 2 seeds) and the seeds it had."""
 
     outcome: str
     seeds_to_decide: int | None = None
+    seeds: int = 0
 
     def __str__(self) -> str:
         if self.outcome != "undecided":
             return self.outcome
+        if self.seeds < 2:
+            return "undecided (needs at least 2 seeds)"
         if self.seeds_to_decide is None:
-            return "undecided (needs at least 2 seeds and a spread)"
+            return "undecided (no number of seeds decides it at the observed ratio and spread)"
         return f"undecided (about {self.seeds_to_decide} seeds would decide)"
 
 
@@ -349,8 +353,8 @@ def verdict(interval: Interval, paper: float, alternative: float) -> Verdict:
         return Verdict("not reproduced")
     if interval.seeds >= 2 and np.isfinite(interval.low) and not interval.contains(alternative):
         return Verdict("reproduced")
-    return Verdict("undecided", seeds_to_decide(interval, max(abs(interval.estimate - paper),
-                                                              abs(interval.estimate - alternative))))
+    distance = max(abs(interval.estimate - paper), abs(interval.estimate - alternative))
+    return Verdict("undecided", seeds_to_decide(interval, distance), interval.seeds)
 
 
 def growth_verdict(interval: Interval) -> Verdict:
@@ -362,7 +366,7 @@ def growth_verdict(interval: Interval) -> Verdict:
             return Verdict("reproduced")
         if interval.high < 1.0:
             return Verdict("not reproduced")
-    return Verdict("undecided", seeds_to_decide(interval, abs(interval.estimate - 1.0)))
+    return Verdict("undecided", seeds_to_decide(interval, abs(interval.estimate - 1.0)), interval.seeds)
 
 
 def seeds_to_decide(interval: Interval, distance: float, confidence: float = CONFIDENCE) -> int | None:

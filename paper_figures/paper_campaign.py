@@ -1,0 +1,157 @@
+"""The paper campaign: 1400-particle cells of every variant behind the paper's claims, seeds
+1–3, in priority order, and the claims each pair of variants tests.
+
+``examples/sweep_paper.toml`` is :func:`campaign_toml` written out (a test keeps them equal);
+``refdem sweep examples/sweep_paper.toml --out docs/results/paper`` runs it in this order and
+``refdem figures --paper --out docs/results/paper`` rebuilds its results from finished runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from paper_figures.biaxial_runs import variant
+from refdem.biaxial import BiaxialCell
+
+PAPER_CELL = BiaxialCell(particles=1400, lid_speed=0.01, side_pressure=1.0e4, max_strain=0.1, output_every=1000,
+                         dt_fraction=0.05, gear_values=3, preparation="servo", tangential_damping=0.0,
+                         max_settle_time=2.0)
+"""The paper's cell (§3, Tab. 1): 1400 particles, lid 0.01 m/s, σ3 = 1e4 N/m, 10 % strain,
+a sample every 1000 steps; dt = T/20 with 3-value Gear and the servo preparation
+(docs/biaxial.md gives the reasons)."""
+
+SEEDS = (1, 2, 3)
+
+
+def _solid(elongation: float, **changes):
+    return lambda base: {"elongation": elongation, "monomers": 1, "constriction": 0.0, **changes}
+
+
+def _four(elongation: float, constriction: float, **changes):
+    return lambda base: {"elongation": elongation, "monomers": 4, "constriction": constriction,
+                         "characteristic_length": "cluster", **changes}
+
+
+def _quarter_modulus(constriction: float):
+    """Four monomers at ε 1.0 with Y/4 and half the dt fraction, which keeps the absolute time
+    step of the Y runs (T ∝ 1/√Y)."""
+    return lambda base: {**_four(1.0, constriction)(base), "youngs_modulus": base.youngs_modulus / 4,
+                         "dt_fraction": base.dt_fraction / 2}
+
+
+def _doubled_modulus(base):
+    return {**_solid(1.0)(base), "youngs_modulus": 2 * base.youngs_modulus}
+
+
+FIRST = {
+    "solid-e1.0": _solid(1.0),
+    "solid-e1.4": _solid(1.4),
+    "solid-e1.8": _solid(1.8),
+    "c0-e1.0": _four(1.0, 0.0),
+    "c30-e1.0": _four(1.0, 0.3),
+}
+"""The elongation triple (Fig. 7) and the ε 1.0 constriction pair (Fig. 10): every seed first."""
+
+SECOND = {
+    "c15-e1.0": _four(1.0, 0.15),
+    "c20-e1.0": _four(1.0, 0.2),
+    "c30-e1.8": _four(1.8, 0.3),
+    "c0-e1.0-Y4": _quarter_modulus(0.0),
+    "c30-e1.0-Y4": _quarter_modulus(0.3),
+    "solid-e1.0-2Y": _doubled_modulus,
+    "c0-e1.0-monomer": _four(1.0, 0.0, characteristic_length="monomer"),
+}
+"""The other claims: Fig. 10's middle constrictions, both effects together, Y/4, Fig. 9."""
+
+THIRD = {f"c{round(100 * constriction)}-e{elongation:.1f}": _four(elongation, constriction)
+         for elongation in (1.4, 1.8) for constriction in (0.0, 0.15, 0.2, 0.3)
+         if (elongation, constriction) != (1.8, 0.3)}
+"""Figs. 11 and 12: the constriction series at ε 1.4 and 1.8 (c-30 % at 1.8 is in SECOND)."""
+
+VARIANTS = {**FIRST, **SECOND, **THIRD}
+"""Variant name -> function of the base cell giving the BiaxialCell changes."""
+
+
+def run_name(variant_name: str, seed: int) -> str:
+    """Folder name of one run, e.g. ``solid-e1.8-seed2``."""
+    return f"{variant_name}-seed{seed}"
+
+
+def campaign_runs(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> dict[str, BiaxialCell]:
+    """Run name -> cell, in priority order: FIRST for every seed, then SECOND for seed 1, 2,
+    ..., then THIRD likewise (a cut from the end never loses a seed of the first claims)."""
+    runs = {}
+    for group in (FIRST, SECOND, THIRD):
+        for seed in seeds:
+            for name, changes in group.items():
+                runs[run_name(name, seed)] = variant(base, seed=seed, **changes(base))
+    return runs
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A claim of the paper tested by the ratio numerator / denominator of two variants.
+
+    ``paper`` is the paper's ratio and ``alternative`` the competing value (1: no effect);
+    ``alternative_ratio`` names two variants whose measured ratio is the alternative instead.
+    ``growth``: the claim is only that the ratio exceeds 1.
+    """
+
+    text: str
+    numerator: str
+    denominator: str
+    paper: float | None
+    alternative: float = 1.0
+    alternative_ratio: tuple[str, str] | None = None
+    growth: bool = False
+
+
+CLAIMS = (
+    Claim("elongation 1.0 → 1.8 raises the strength (solid dodecagons, Fig. 7)", "solid-e1.8", "solid-e1.0", 1.7),
+    Claim("constriction 0 → 30 % raises the strength (ε 1.0, Fig. 10)", "c30-e1.0", "c0-e1.0", 1.5),
+    Claim("both together: (ε 1.8, c-30 %) / (ε 1.0, c-0 %)", "c30-e1.8", "c0-e1.0", 2.5),
+    Claim("at Y/4 the constriction effect vanishes (c-30 % / c-0 %, ε 1.0)", "c30-e1.0-Y4", "c0-e1.0-Y4", 1.0,
+          alternative=1.5),
+    Claim("composite c-0 % slightly stronger than the solid dodecagon (Fig. 9)", "c0-e1.0", "solid-e1.0", None,
+          growth=True),
+    Claim("the monomer characteristic length acts like 2Y (Fig. 9): c-0 % monomer length / solid 2Y",
+          "c0-e1.0-monomer", "solid-e1.0-2Y", 1.0, alternative_ratio=("solid-e1.0", "solid-e1.0-2Y")),
+)
+
+FLUCTUATION_CLAIMS = (
+    Claim("fluctuations grow with elongation (solid, ε 1.8 / 1.0)", "solid-e1.8", "solid-e1.0", None, growth=True),
+    Claim("fluctuations grow with non-convexity (c-30 % / c-0 %, ε 1.0)", "c30-e1.0", "c0-e1.0", None, growth=True),
+)
+
+FIGURES = {
+    "fig7_elongation": ("Fig. 7: solid dodecagons, elongation 1.0, 1.4, 1.8", ("solid-e1.0", "solid-e1.4", "solid-e1.8")),
+    "fig9_composite": ("Fig. 9: solid (Y, 2Y) and composite c-0 % (cluster, monomer length)",
+                       ("solid-e1.0", "solid-e1.0-2Y", "c0-e1.0", "c0-e1.0-monomer")),
+    "fig10_constriction_e1": ("Fig. 10: constriction, ε 1.0", ("c0-e1.0", "c15-e1.0", "c20-e1.0", "c30-e1.0")),
+    "fig11_constriction_e1.4": ("Fig. 11: constriction, ε 1.4", ("c0-e1.4", "c15-e1.4", "c20-e1.4", "c30-e1.4")),
+    "fig12_constriction_e1.8": ("Fig. 12: constriction, ε 1.8", ("c0-e1.8", "c15-e1.8", "c20-e1.8", "c30-e1.8")),
+    "fig_y_quarter": ("Y/4 against Y: c-0 % and c-30 %, ε 1.0", ("c0-e1.0", "c30-e1.0", "c0-e1.0-Y4", "c30-e1.0-Y4")),
+}
+"""Figure file stem -> (title, variants shown)."""
+
+
+EXPLICIT_FIELDS = ("particles", "elongation", "constriction", "monomers", "characteristic_length", "youngs_modulus",
+                   "seed", "lid_speed", "side_pressure", "max_strain", "dt_fraction", "gear_values", "preparation",
+                   "tangential_damping", "output_every", "max_settle_time")
+"""Fields the sweep file always spells out; the others only where they differ from the defaults."""
+
+
+def campaign_toml(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> str:
+    """The sweep file of the campaign, in priority order."""
+    from refdem.figures_cli import sweep_text
+
+    return sweep_text(campaign_runs(base, seeds), "paper", COMMENTS, EXPLICIT_FIELDS)
+
+
+COMMENTS = (
+    "The paper campaign: 1400-particle cells (paper §3, Tab. 1), lid 0.01 m/s, sigma3 = 1e4 N/m,",
+    "10 % strain, seeds 1-3. Order = priority: the elongation triple and the elongation-1.0",
+    "constriction pair for every seed, then the other claims' variants, then Figs. 11-12.",
+    "The same list as paper_figures/paper_campaign.py (a test keeps them equal). Run (resumable):",
+    "    refdem sweep examples/sweep_paper.toml --out docs/results/paper --engine compiled",
+)

@@ -1,0 +1,215 @@
+"""``results.md`` and the paper-size figures of the paper campaign, from its finished runs.
+
+Reads ``OUT/runs/<variant>-seed<k>/summary.json`` and the compression CSVs of the runs of
+:func:`paper_figures.paper_campaign.campaign_runs` that have finished; runs nothing. A run
+that has not finished is listed as left, never estimated. Writes into ``OUT``:
+
+- ``results.md``: per variant the mean ± sd over seeds of every measure
+  (:mod:`refdem.metrics`); per claim the ratio of means in every strength measure with its
+  95 % interval, the paper's value and the verdict; the fluctuation claims; whether the peak
+  coincides with the minimal volume; the runs left;
+- ``fig7_elongation.png``, ``fig9_composite.png``, ``fig10_…``–``fig12_…``,
+  ``fig_y_quarter.png``: mean σ1 (aligned on the linear regime) and volume / initial volume
+  over the seeds, with the min–max band of the seeds.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from paper_figures.biaxial_runs import is_finished, load_curve, write_png
+from paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS, VARIANTS, campaign_runs,
+                                          run_name)
+from refdem.io import atomic_write_text
+from refdem.metrics import (MEASURE_NAMES, growth_verdict, mean_interval, ratio_interval, verdict)
+from refdem.run_summary import read_summary
+
+STRENGTH_MEASURES = ("peak_deviator", "peak_sigma1", "peak_friction_angle", "stiffness")
+"""The measures every claim's ratio is given in; the first is the primary one
+(``docs/results/paper/README.md`` says why)."""
+
+UNITS = {"peak_sigma1": ("peak σ1 [N/m]", 1.0, ".4g"), "peak_deviator": ("peak q [N/m]", 1.0, ".4g"),
+         "peak_friction_angle": ("peak φ [°]", 1.0, ".2f"), "stiffness": ("stiffness [N/m]", 1.0, ".3g"),
+         "strain_at_peak": ("ε1 at peak q [%]", 100.0, ".2f"),
+         "strain_at_min_volume": ("ε1 at min volume [%]", 100.0, ".2f"),
+         "packing_fraction": ("packing fraction", 1.0, ".4f"), "coordination": ("coordination", 1.0, ".3f"),
+         "sigma3_mean": ("σ3 mean [N/m]", 1.0, ".5g"), "sigma3_sd": ("σ3 sd [N/m]", 1.0, ".3g"),
+         "sigma3_min": ("σ3 min [N/m]", 1.0, ".5g"), "sigma3_max": ("σ3 max [N/m]", 1.0, ".5g"),
+         "fluctuation": ("fluctuation [N/m]", 1.0, ".3g")}
+"""Measure -> (column heading, scale, format)."""
+
+
+def collect(out_dir: str | Path, runs: dict) -> dict:
+    """``{"measures": variant -> measure -> (S,) per seed (NaN where not finished),
+    "finished": variant -> seeds, "left": run names, "folders": variant -> seed -> Path,
+    "base": the first run's cell}``."""
+    out_dir = Path(out_dir)
+    measures, finished, folders, left = {}, {}, {}, []
+    for variant_name in VARIANTS:
+        values = {name: np.full(len(SEEDS), math.nan) for name in MEASURE_NAMES}
+        finished[variant_name], folders[variant_name] = [], {}
+        for position, seed in enumerate(SEEDS):
+            name = run_name(variant_name, seed)
+            if name not in runs:
+                continue
+            folder = out_dir / "runs" / name
+            summary = read_summary(folder)
+            if summary is None or not is_finished(runs[name], folder):
+                left.append(name)
+                continue
+            finished[variant_name].append(seed)
+            folders[variant_name][seed] = folder
+            for measure in MEASURE_NAMES:
+                values[measure][position] = summary["measures"][measure]
+        measures[variant_name] = values
+    base = next(iter(runs.values()))
+    return {"measures": measures, "finished": finished, "left": left, "folders": folders, "base": base}
+
+
+def _mean_sd(values: np.ndarray, scale: float, digits: str) -> str:
+    finite = values[np.isfinite(values)] * scale
+    if len(finite) == 0:
+        return "–"
+    if len(finite) == 1:
+        return format(float(finite[0]), digits)
+    return f"{format(float(np.mean(finite)), digits)} ± {format(float(np.std(finite, ddof=1)), digits)}"
+
+
+def _interval_text(interval, digits=".3f", prefix="×", unit="seeds") -> str:
+    if interval.seeds == 0:
+        return "–"
+    if not np.isfinite(interval.low):
+        return f"{prefix}{format(interval.estimate, digits)} (1 {unit[:-1]})"
+    return (f"{prefix}{format(interval.estimate, digits)} [{format(interval.low, digits)}, "
+            f"{format(interval.high, digits)}] ({interval.seeds} {unit})")
+
+
+def claim_rows(data: dict) -> list[tuple]:
+    """(claim, measure, interval, paper text, verdict) of every claim and strength measure."""
+    rows = []
+    measures = data["measures"]
+    for claim in CLAIMS:
+        for measure in STRENGTH_MEASURES:
+            interval = ratio_interval(measures[claim.numerator][measure], measures[claim.denominator][measure])
+            if claim.growth:
+                rows.append((claim, measure, interval, "> 1", growth_verdict(interval)))
+                continue
+            alternative = claim.alternative
+            if claim.alternative_ratio is not None:
+                top, bottom = claim.alternative_ratio
+                alternative = ratio_interval(measures[top][measure], measures[bottom][measure]).estimate
+            outcome = verdict(interval, claim.paper, alternative) if np.isfinite(alternative) else None
+            rows.append((claim, measure, interval, f"×{claim.paper:g}", outcome))
+    return rows
+
+
+def markdown(data: dict) -> str:
+    """The text of ``results.md``."""
+    cell = data["base"]
+    lines = [
+        "# The paper campaign: measured results", "",
+        f"Cells: {cell.particles} particles, lid {cell.lid_speed} m/s to {100 * cell.max_strain:g} % strain, "
+        f"σ3 = {cell.side_pressure:g} N/m, dt = T·{cell.dt_fraction:g}, {cell.gear_values}-value Gear, "
+        f"preparation \"{cell.preparation}\", seeds {list(SEEDS)} (`examples/sweep_paper.toml`). "
+        "Primary strength measure: the peak deviator q = σ1 − σ3 (`README.md` says why); every other "
+        "measure is reported too. Definitions: `docs/biaxial.md` (evaluation).", "",
+        "Rebuilt from the finished runs by `refdem figures --paper --out docs/results/paper`; the runs are "
+        "made (resumably, in priority order) by "
+        "`refdem sweep examples/sweep_paper.toml --out docs/results/paper --engine compiled`.", "",
+        "## Per variant: mean ± sd over the finished seeds", "",
+    ]
+    columns = list(MEASURE_NAMES)
+    lines.append("| variant | seeds | " + " | ".join(UNITS[name][0] for name in columns) + " |")
+    lines.append("|---|---|" + "---|" * len(columns))
+    for variant_name, values in data["measures"].items():
+        seeds = data["finished"][variant_name]
+        if not seeds:
+            continue
+        cells = [_mean_sd(values[name], UNITS[name][1], UNITS[name][2]) for name in columns]
+        lines.append(f"| {variant_name} | {','.join(map(str, seeds))} | " + " | ".join(cells) + " |")
+    lines += ["", "A strain at peak of “–” or a missing seed in it: q was largest at the run's last sample "
+              "(no peak within the run; the peaks are then lower bounds).", "",
+              "## Claims: ratio of means with its 95 % interval (delta method, paired seeds)", "",
+              "| claim | measure | measured | paper | verdict |", "|---|---|---|---|---|"]
+    for claim, measure, interval, paper, outcome in claim_rows(data):
+        label = UNITS[measure][0].split(" [")[0] + (" (primary)" if measure == STRENGTH_MEASURES[0] else "")
+        lines.append(f"| {claim.text} | {label} | {_interval_text(interval)} | {paper} | "
+                     f"{outcome if outcome is not None else 'undecided (alternative not measured yet)'} |")
+    lines += ["", "Verdicts: *reproduced* — the paper's value is inside the interval and the competing value "
+              "(1, no effect; for Y/4 the effect ×1.5 at Y; for the monomer length the measured solid Y / solid 2Y "
+              "ratio) outside; *not reproduced* — the paper's value is outside; *undecided* — both inside, with the "
+              "seeds that would decide at the observed spread. For “> 1” claims the interval must lie above 1.", "",
+              "## Fluctuations (sd of σ1 about its running mean after the peak)", "",
+              "| claim | measured | verdict |", "|---|---|---|"]
+    for claim in FLUCTUATION_CLAIMS:
+        interval = ratio_interval(data["measures"][claim.numerator]["fluctuation"],
+                                  data["measures"][claim.denominator]["fluctuation"])
+        lines.append(f"| {claim.text} | {_interval_text(interval)} | {growth_verdict(interval)} |")
+    differences = np.concatenate([values["strain_at_peak"] - values["strain_at_min_volume"]
+                                  for values in data["measures"].values()])
+    interval = mean_interval(100 * differences)
+    peak_outcome = ("undecided (fewer than 2 runs with both)" if not np.isfinite(interval.low) else
+                    "reproduced (0 inside the interval)" if interval.contains(0.0) else "not reproduced (0 outside)")
+    lines += ["", "## Peak strength at minimal volume", "",
+              f"ε1 at peak q − ε1 at minimal volume over every finished run with both inside the run: "
+              f"{_interval_text(interval, '.2f', prefix='', unit='runs')} % strain — {peak_outcome}.", "",
+              "## Runs left", ""]
+    lines.append(", ".join(data["left"]) if data["left"] else "None: every run of the campaign has finished.")
+    return "\n".join(lines) + "\n"
+
+
+def _mean_curve(curves, attribute: str):
+    """Common aligned-strain grid (G,), mean (G,) and min/max (G,) of ``attribute`` over curves."""
+    start = max(float(curve.aligned_strain[0]) for curve in curves)
+    stop = min(float(curve.aligned_strain[-1]) for curve in curves)
+    grid = np.linspace(start, stop, 300)
+    stacked = np.array([np.interp(grid, curve.aligned_strain, attribute_of(curve, attribute)) for curve in curves])
+    return grid, stacked.mean(axis=0), stacked.min(axis=0), stacked.max(axis=0)
+
+
+def attribute_of(curve, attribute: str) -> np.ndarray:
+    """σ1 or the volume relative to its start (variants differ in particle area)."""
+    return curve.sigma1 if attribute == "sigma1" else curve.volume / curve.volume[0]
+
+
+def write_figures(data: dict, out_dir: Path) -> list[Path]:
+    """The figures of :data:`FIGURES` that have at least one finished run."""
+    written = []
+    for stem, (title, variant_names) in FIGURES.items():
+        shown = {name: [load_curve(folder) for folder in data["folders"][name].values()]
+                 for name in variant_names if data["folders"][name]}
+        if not shown:
+            continue
+
+        def draw(axes, shown=shown):
+            for name, curves in shown.items():
+                grid, mean, low, high = _mean_curve(curves, "sigma1")
+                line, = axes[0].plot(100 * grid, mean, linewidth=1.2, label=f"{name} ({len(curves)} seeds)")
+                axes[0].fill_between(100 * grid, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
+                grid, mean, low, high = _mean_curve(curves, "volume")
+                axes[1].plot(100 * grid, mean, color=line.get_color(), linewidth=1.2)
+                axes[1].fill_between(100 * grid, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
+            axes[0].set_ylabel("σ1 at the lid [N/m]")
+            axes[0].legend(fontsize=8)
+            axes[1].set_ylabel("cell volume / initial volume")
+            axes[1].set_xlabel("strain ε1 [%] (aligned on the linear regime); band: min–max over seeds")
+
+        written.append(write_png(out_dir / f"{stem}.png", draw, 2, title))
+    return written
+
+
+def write(out_dir: str | Path, runs: dict | None = None) -> list[Path]:
+    """Write ``results.md`` and the figures from the finished runs in ``out_dir/runs``.
+
+    Parameters
+    ----------
+    runs : dict, optional
+        Run name -> cell; default :func:`campaign_runs` (the paper campaign).
+    """
+    out_dir = Path(out_dir)
+    data = collect(out_dir, campaign_runs() if runs is None else runs)
+    table = atomic_write_text(out_dir / "results.md", markdown(data))
+    return [table, *write_figures(data, out_dir)]

@@ -1,0 +1,82 @@
+"""The paper campaign: its sweep file, its priority order, and its results writer on
+synthetic runs with known ratios."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from paper_figures import paper_campaign, paper_report
+from refdem.cli import main
+from refdem.figures_cli import read_sweep
+from refdem.io import write_csv
+from refdem.metrics import MEASURE_NAMES
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def test_the_sweep_file_is_the_campaign_definition():
+    assert (EXAMPLES / "sweep_paper.toml").read_text() == paper_campaign.campaign_toml()
+    sweep = read_sweep(EXAMPLES / "sweep_paper.toml")
+    assert sweep.report == "paper"
+    assert sweep.runs == paper_campaign.campaign_runs()
+
+
+def test_the_first_claims_come_first_for_every_seed():
+    names = list(paper_campaign.campaign_runs())
+    first = [paper_campaign.run_name(variant, seed) for seed in paper_campaign.SEEDS
+             for variant in ("solid-e1.0", "solid-e1.4", "solid-e1.8", "c0-e1.0", "c30-e1.0")]
+    assert names[:len(first)] == first
+    cells = paper_campaign.campaign_runs()
+    assert {cell.particles for cell in cells.values()} == {1400}
+    assert {cell.max_strain for cell in cells.values()} == {0.1}
+    assert {cell.lid_speed for cell in cells.values()} == {0.01}
+    quarter = cells["c30-e1.0-Y4-seed1"]
+    assert quarter.youngs_modulus == 2.5e6 and quarter.dt_fraction == cells["c30-e1.0-seed1"].dt_fraction / 2
+
+
+def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float) -> None:
+    """A finished run: summary with known measures and a compression CSV with a humped curve."""
+    strain = np.linspace(0.0, 0.1, 101)
+    sigma3 = np.full_like(strain, 1e4)
+    sigma1 = sigma3 + peak_deviator * np.minimum(strain / 0.03, 1.0) * np.exp(-np.maximum(strain - 0.03, 0) / 0.2)
+    volume = 1.0 - 0.01 * strain + 0.2 * np.maximum(strain - 0.03, 0) ** 2
+    write_csv(folder / "compression" / "timeseries.csv",
+              [{"step": index, "strain": strain[index], "sigma1": sigma1[index], "sigma3_left": 1e4,
+                "sigma3_right": 1e4, "volume": volume[index]} for index in range(len(strain))])
+    measures = {name: 1.0 for name in MEASURE_NAMES}
+    measures.update(peak_deviator=peak_deviator, peak_sigma1=peak_deviator + 1e4, fluctuation=fluctuation,
+                    strain_at_peak=0.03, strain_at_min_volume=0.03, peak_within_run=True)
+    (folder / "summary.json").write_text(json.dumps({"cell": asdict(cell), "measures": measures}))
+
+
+def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path):
+    runs = paper_campaign.campaign_runs()
+    seed_factor = {1: 1.0, 2: 1.1, 3: 0.95}
+    for seed, factor in seed_factor.items():
+        q0 = 2e4 * factor
+        for variant, q, fluctuation in (("solid-e1.0", q0, 100.0), ("solid-e1.8", 1.7 * q0, 100.0 + 10 * seed),
+                                        ("c0-e1.0", q0, 100.0), ("c30-e1.0", 1.2 * q0, 100.0 - 5 * seed)):
+            name = paper_campaign.run_name(variant, seed)
+            synthetic_run(tmp_path / "runs" / name, runs[name], q, fluctuation)
+    assert main(["figures", "--paper", "--out", str(tmp_path)]) == 0
+    text = (tmp_path / "results.md").read_text()
+    rows = {(claim.numerator, measure): (interval, outcome)
+            for claim, measure, interval, _, outcome in
+            paper_report.claim_rows(paper_report.collect(tmp_path, runs))}
+    interval, outcome = rows[("solid-e1.8", "peak_deviator")]
+    assert interval.estimate == pytest.approx(1.7) and interval.half_width == pytest.approx(0.0, abs=1e-9)
+    assert outcome.outcome == "reproduced"
+    interval, outcome = rows[("c30-e1.0", "peak_deviator")]
+    assert interval.estimate == pytest.approx(1.2) and outcome.outcome == "not reproduced"
+    assert rows[("c30-e1.8", "peak_deviator")][0].seeds == 0  # not run: no number
+    assert "| elongation 1.0 → 1.8 raises the strength (solid dodecagons, Fig. 7) | peak q (primary) | ×1.700" in text
+    assert "fluctuations grow with elongation (solid, ε 1.8 / 1.0) | ×1.200" in text  # (110+120+130)/300
+    left = text.split("## Runs left")[1]
+    assert "solid-e1.4-seed1" in left and "c30-e1.8-seed1" in left and "solid-e1.0-seed1" not in left
+    assert (tmp_path / "fig7_elongation.png").stat().st_size > 10_000
+    assert not (tmp_path / "fig11_constriction_e1.4.png").exists()  # no finished run to show

@@ -1,0 +1,39 @@
+"""The preparation and accuracy studies: their sweep files run (shrunk to tiny cells) and
+their tables report what the runs' summaries hold."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from refdem.cli import main
+from refdem.figures_cli import read_sweep, sweep_text
+from refdem.run_summary import read_summary
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def tiny(cell):
+    """The same settings on nine particles, a short preparation and a 0.2 % compression."""
+    return replace(cell, particles=9, lid_speed=0.05, max_strain=0.002, min_settle_time=0.005,
+                   max_settle_time=0.01, output_every=max(cell.output_every // 50, 5))
+
+
+@pytest.mark.parametrize("study", ["preparation", pytest.param("accuracy", marks=pytest.mark.slow)])
+def test_a_study_runs_and_reports_every_run(tmp_path, study):
+    sweep = read_sweep(EXAMPLES / f"sweep_{study}.toml")
+    assert sweep.report == study
+    path = tmp_path / "tiny.toml"
+    path.write_text(sweep_text({name: tiny(cell) for name, cell in sweep.runs.items()}, study))
+    assert main(["sweep", str(path), "--out", str(tmp_path), "--workers", "2"]) == 0
+    text = (tmp_path / "results.md").read_text()
+    assert f"refdem sweep examples/sweep_{study}.toml" in text
+    for name in sweep.runs:
+        summary = read_summary(tmp_path / "runs" / name)
+        row = next(line for line in text.splitlines() if line.startswith(f"| {name} |"))
+        assert f"{summary['measures']['peak_deviator']:.4g}" in row
+        if study == "preparation":
+            assert f"{summary['measures']['packing_fraction']:.4f}" in row
+    assert "## Runs left\n\nNone." in text

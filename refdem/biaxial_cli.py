@@ -89,7 +89,7 @@ def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:
     out_dir = Path(arguments.out)
     print(f"[refdem] biaxial cell {cell.label} -> {out_dir}", file=sys.stderr)
     try:
-        result = run_cell(cell, out_dir, progress=not arguments.quiet)
+        result = run_cell(cell, out_dir, progress=not arguments.quiet, engine=getattr(arguments, "engine", "vectorized"))
     except RunInterrupted as interrupted:
         print(f"[refdem] {interrupted}", file=sys.stderr)
         return 130

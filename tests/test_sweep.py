@@ -92,3 +92,27 @@ def test_dask_cluster_runs_the_sweep(tmp_path):
         before = compression_mtimes(tmp_path, cells)
         run_variants(cells, tmp_path, scheduler=cluster.scheduler_address)
     assert compression_mtimes(tmp_path, cells) == before
+
+
+def test_named_runs_and_the_report_are_read_in_file_order(tmp_path):
+    from refdem.figures_cli import read_sweep, sweep_text
+
+    runs = {"b-first": BiaxialCell(**TINY, elongation=1.4), "a-second": BiaxialCell(**TINY)}
+    path = tmp_path / "named.toml"
+    path.write_text(sweep_text(runs, "accuracy", comments=("two runs",)))
+    sweep = read_sweep(path)
+    assert sweep.report == "accuracy" and list(sweep.runs) == ["b-first", "a-second"] and sweep.runs == runs
+
+
+@pytest.mark.parametrize("text, message", [
+    ("report = 'nice'\n[[runs]]\nparticles = 16\n", "report must be one of"),
+    ("[[runs]]\nname = 'x'\nparticles = 16\n[[runs]]\nname = 'x'\nparticles = 20\n", "second run named 'x'"),
+    ("[[runs]]\nname = 'a/b'\nparticles = 16\n", "folder name"),
+])
+def test_bad_names_and_reports_are_refused(tmp_path, text, message):
+    from refdem.figures_cli import read_sweep
+
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        read_sweep(path)

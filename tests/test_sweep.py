@@ -116,3 +116,16 @@ def test_bad_names_and_reports_are_refused(tmp_path, text, message):
     path.write_text(text)
     with pytest.raises(ValueError, match=message):
         read_sweep(path)
+
+
+def test_a_committed_run_without_its_binary_states_is_not_rerun(tmp_path):
+    cell = BiaxialCell(**TINY)
+    folder = run_variants([cell], tmp_path, workers=1)[cell.label]
+    for binary in folder.rglob("*.npz"):  # what a checkout holds: CSVs, scenes, summary
+        binary.unlink()
+    csv = folder / "compression" / "timeseries.csv"
+    before = csv.stat().st_mtime_ns
+    assert is_finished(cell, folder)
+    run_variants([cell], tmp_path, workers=1)
+    assert csv.stat().st_mtime_ns == before
+    assert not is_finished(BiaxialCell(**{**TINY, "max_strain": 0.006}), folder)  # another cell's summary

@@ -45,9 +45,9 @@ UNITS = {"peak_sigma1": ("peak σ1 [N/m]", 1.0, ".4g"), "peak_deviator": ("peak 
 def collect(out_dir: str | Path, runs: dict) -> dict:
     """``{"measures": variant -> measure -> (S,) per seed (NaN where not finished),
     "finished": variant -> seeds, "left": run names, "folders": variant -> seed -> Path,
-    "base": the first run's cell}``."""
+    "base": the first run's cell, "stopped": run name -> (strain reached, reason)}``."""
     out_dir = Path(out_dir)
-    measures, finished, folders, left = {}, {}, {}, []
+    measures, finished, folders, left, stopped = {}, {}, {}, [], {}
     for variant_name in VARIANTS:
         values = {name: np.full(len(SEEDS), math.nan) for name in MEASURE_NAMES}
         finished[variant_name], folders[variant_name] = [], {}
@@ -60,13 +60,16 @@ def collect(out_dir: str | Path, runs: dict) -> dict:
             if summary is None or not is_finished(runs[name], folder):
                 left.append(name)
                 continue
+            if summary["compression"]["stopped"]:
+                stopped[name] = (summary["compression"]["final_strain"], summary["compression"]["stopped"])
             finished[variant_name].append(seed)
             folders[variant_name][seed] = folder
             for measure in MEASURE_NAMES:
                 values[measure][position] = summary["measures"][measure]
         measures[variant_name] = values
     base = next(iter(runs.values()))
-    return {"measures": measures, "finished": finished, "left": left, "folders": folders, "base": base}
+    return {"measures": measures, "finished": finished, "left": left, "folders": folders, "base": base,
+            "stopped": stopped}
 
 
 def _mean_sd(values: np.ndarray, scale: float, digits: str) -> str:
@@ -156,7 +159,13 @@ def markdown(data: dict) -> str:
     lines += ["", "## Peak strength at minimal volume", "",
               f"ε1 at peak q − ε1 at minimal volume over every finished run with both inside the run: "
               f"{_interval_text(interval, '.2f', prefix='', unit='runs')} % strain — {peak_outcome}.", "",
-              "## Runs left", ""]
+              "## Runs that stopped before 10 % strain", ""]
+    if data["stopped"]:
+        lines += [f"- {name}: at ε1 = {100 * strain:.2f} % ({reason}); its measures cover what it reached."
+                  for name, (strain, reason) in data["stopped"].items()]
+    else:
+        lines.append("None.")
+    lines += ["", "## Runs left", ""]
     lines.append(", ".join(data["left"]) if data["left"] else "None: every run of the campaign has finished.")
     return "\n".join(lines) + "\n"
 

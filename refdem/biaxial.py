@@ -35,7 +35,7 @@ from refdem.io import load_npz, save_npz
 from refdem.run_summary import write_summary
 from refdem.runner import run_with_output
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
-from refdem.simulation import Simulation
+from refdem.simulation import Simulation, SimulationError
 from refdem.state import State
 
 PREPARED_STATE_PREFIX = "state_"
@@ -393,13 +393,21 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, eng
     from what is already there.
 
     ``summary.json`` (:mod:`refdem.run_summary`) holds every strength measure, σ3's
-    statistics, the servo's expected lag and the phases' wall and CPU seconds.
+    statistics, the servo's expected lag and the phases' wall and CPU seconds. A compression
+    that stops (``SimulationError``, e.g. a runaway overlap when asperities are pulled
+    through) gets a summary of what it reached, with the reason, before the error is raised
+    again: the run counts as done and is not repeated.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     prepared = prepare(cell, out_dir, progress=progress, engine=engine)
-    cpu_started = time.process_time()
-    result = compress(cell, out_dir, prepared, progress=progress, engine=engine)
-    write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine, result,
-                  time.process_time() - cpu_started)
+    wall_started, cpu_started = time.perf_counter(), time.process_time()
+    try:
+        result = compress(cell, out_dir, prepared, progress=progress, engine=engine)
+    except SimulationError as error:
+        write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
+                      (time.perf_counter() - wall_started, time.process_time() - cpu_started), str(error))
+        raise
+    write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
+                  (time.perf_counter() - wall_started, time.process_time() - cpu_started))
     return result

@@ -8,6 +8,7 @@ Written by :func:`refdem.biaxial.run_cell` when the compression has finished, ne
   cell area), ``coordination`` (particle contacts per particle), ``wall_seconds`` and
   ``cpu_seconds`` of the call that finished it;
 - ``compression``: ``steps``, ``dt`` [s], ``contact_time`` T [s], ``samples``,
+  ``final_strain``, ``stopped`` (null, or why the run stopped before ``max_strain``),
   ``wall_seconds`` and ``cpu_seconds`` of the call that finished it (a resumed run counts
   only the part after resuming);
 - ``servo``: ``mass`` M [kg], ``mean_outward_speed`` of the side walls [m/s] and
@@ -42,7 +43,7 @@ def expected_sigma3_offset(servo_mass: float, dt: float, outward_speed: float, h
 
 
 def summary(cell, out_dir: str | Path, prepared: dict, solid_area: float, prepared_size: tuple[float, float],
-            engine: str, compression_result, compression_cpu_seconds: float) -> dict:
+            engine: str, compression_seconds: tuple[float, float], stopped: str | None = None) -> dict:
     """The summary of the finished run in ``out_dir`` (see the module docstring).
 
     Parameters
@@ -54,7 +55,10 @@ def summary(cell, out_dir: str | Path, prepared: dict, solid_area: float, prepar
         Total particle area [m²].
     prepared_size : (float, float)
         Inner width and height of the prepared cell [m].
-    compression_result : RunResult
+    compression_seconds : (float, float)
+        Wall and CPU seconds of the compression call.
+    stopped : str, optional
+        Why the compression stopped before ``max_strain``.
     """
     out_dir = Path(out_dir)
     columns = read_csv(out_dir / "compression" / "timeseries.csv")
@@ -83,8 +87,10 @@ def summary(cell, out_dir: str | Path, prepared: dict, solid_area: float, prepar
             "dt": scene["dt"],
             "contact_time": scene["contact_time"],
             "samples": len(columns["step"]),
-            "wall_seconds": compression_result.seconds,
-            "cpu_seconds": compression_cpu_seconds,
+            "final_strain": float(columns["strain"][-1]),
+            "stopped": stopped,
+            "wall_seconds": compression_seconds[0],
+            "cpu_seconds": compression_seconds[1],
         },
         "servo": {
             "mass": servo_mass,

@@ -174,3 +174,24 @@ def test_the_run_summary_reports_the_side_stress_and_every_measure(tmp_path):
         areas / (preparation["width"][-1] * preparation["height"][-1]), rel=1e-9)
     assert summary["preparation"]["coordination"] == pytest.approx(preparation["coordination"][-1], rel=1e-12)
     assert summary["compression"]["steps"] == compression["step"][-1]
+
+
+def test_a_compression_that_stops_leaves_a_summary_of_what_it_reached(tmp_path, monkeypatch):
+    from refdem import biaxial
+    from refdem.run_summary import read_summary
+    from refdem.simulation import SimulationError
+
+    original_step = Simulation.step
+
+    def stop_at_step_30(simulation):
+        if simulation.scene.source["phase"] == "compression" and simulation.state.step == 30:
+            raise SimulationError("step 31: runaway overlap between bodies 'p1' and 'p2'", 31)
+        original_step(simulation)
+
+    monkeypatch.setattr(Simulation, "step", stop_at_step_30)
+    with pytest.raises(SimulationError):
+        biaxial.run_cell(TINY_CELL, tmp_path)
+    summary = read_summary(tmp_path)
+    assert summary["compression"]["stopped"].startswith("step 31: runaway overlap")
+    assert summary["compression"]["steps"] == 20  # the last sample written (every 20 steps)
+    assert 0 < summary["compression"]["final_strain"] < TINY_CELL.max_strain

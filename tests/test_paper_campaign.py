@@ -39,7 +39,7 @@ def test_the_first_claims_come_first_for_every_seed():
     assert quarter.youngs_modulus == 2.5e6 and quarter.dt_fraction == cells["c30-e1.0-seed1"].dt_fraction / 2
 
 
-def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float) -> None:
+def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, stopped=None) -> None:
     """A finished run: summary with known measures and a compression CSV with a humped curve."""
     strain = np.linspace(0.0, 0.1, 101)
     sigma3 = np.full_like(strain, 1e4)
@@ -51,7 +51,9 @@ def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float) 
     measures = {name: 1.0 for name in MEASURE_NAMES}
     measures.update(peak_deviator=peak_deviator, peak_sigma1=peak_deviator + 1e4, fluctuation=fluctuation,
                     strain_at_peak=0.03, strain_at_min_volume=0.03, peak_within_run=True)
-    (folder / "summary.json").write_text(json.dumps({"cell": asdict(cell), "measures": measures}))
+    compression = {"stopped": stopped, "final_strain": 0.1}
+    (folder / "summary.json").write_text(json.dumps({"cell": asdict(cell), "measures": measures,
+                                                     "compression": compression}))
 
 
 def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path):
@@ -63,6 +65,8 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
                                         ("c0-e1.0", q0, 100.0), ("c30-e1.0", 1.2 * q0, 100.0 - 5 * seed)):
             name = paper_campaign.run_name(variant, seed)
             synthetic_run(tmp_path / "runs" / name, runs[name], q, fluctuation)
+    quarter = paper_campaign.run_name("c30-e1.0-Y4", 1)
+    synthetic_run(tmp_path / "runs" / quarter, runs[quarter], 2e4, 100.0, stopped="step 9: runaway overlap")
     assert main(["figures", "--paper", "--out", str(tmp_path)]) == 0
     text = (tmp_path / "results.md").read_text()
     rows = {(claim.numerator, measure): (interval, outcome)
@@ -76,6 +80,7 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
     assert rows[("c30-e1.8", "peak_deviator")][0].seeds == 0  # not run: no number
     assert "| elongation 1.0 → 1.8 raises the strength (solid dodecagons, Fig. 7) | peak q (primary) | ×1.700" in text
     assert "fluctuations grow with elongation (solid, ε 1.8 / 1.0) | ×1.200" in text  # (110+120+130)/300
+    assert "- c30-e1.0-Y4-seed1: at ε1 = 10.00 % (step 9: runaway overlap)" in text
     left = text.split("## Runs left")[1]
     assert "solid-e1.4-seed1" in left and "c30-e1.8-seed1" in left and "solid-e1.0-seed1" not in left
     assert (tmp_path / "fig7_elongation.png").stat().st_size > 10_000

@@ -6,30 +6,45 @@ runs have finished (a finished run is read, never redone).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 
-from paper_figures.biaxial_runs import load_curve, plot_curves, strength, write_png
+from paper_figures.biaxial_runs import load_curve, plot_curves, write_png
 from refdem.biaxial import BiaxialCell
-from refdem.io import atomic_write_text
+from refdem.io import atomic_write_text, read_csv
+from refdem.metrics import compression_measures
 
 
 def compute(runs: dict[str, BiaxialCell], out_dir: str | Path) -> dict:
-    """name -> (cell, Curve) of the finished runs ``runs`` (folder name -> cell) in ``out_dir/runs``."""
-    return {name: (cell, load_curve(Path(out_dir) / "runs" / name)) for name, cell in runs.items()}
+    """name -> (cell, Curve, Measures) of the finished runs ``runs`` (folder name -> cell) in
+    ``out_dir/runs`` (the measures of the compression CSV; no preparation measures)."""
+    data = {}
+    for name, cell in runs.items():
+        folder = Path(out_dir) / "runs" / name
+        columns = read_csv(folder / "compression" / "timeseries.csv")
+        data[name] = (cell, load_curve(folder), compression_measures(columns, math.nan, 1.0, math.nan))
+    return data
+
+
+def _strain(value: float) -> str:
+    return "–" if not math.isfinite(value) else f"{100 * value:.2f}"
 
 
 def markdown(data: dict) -> str:
-    """One table row per run: peak sigma1, its strain, the strain of minimal volume, stiffness."""
+    """One table row per run: peak σ1, q and φ, the strains of peak q and of minimal volume
+    (“–”: at the run's last sample), stiffness and σ3's mean, sd and range."""
     lines = [
-        "| run | particles | lid speed [m/s] | dt/T | peak σ1 [N/m] | ε1 at peak [%] | ε1 at min volume [%] | stiffness [N/m] |",
-        "|---|---|---|---|---|---|---|---|",
+        "| run | particles | lid speed [m/s] | dt/T | peak σ1 [N/m] | peak q [N/m] | peak φ [°] | ε1 at peak q [%] | "
+        "ε1 at min volume [%] | stiffness [N/m] | σ3 mean ± sd [N/m] | σ3 range [N/m] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for label, (cell, curve) in data.items():
-        result = strength(curve)
+    for label, (cell, _, measures) in data.items():
         lines.append(
-            f"| {label} | {cell.particles} | {cell.lid_speed:g} | {cell.dt_fraction:g} | {result.peak_sigma1:.4g} | "
-            f"{100 * result.peak_strain:.2f} | {100 * result.min_volume_strain:.2f} | {result.stiffness:.3g} |"
+            f"| {label} | {cell.particles} | {cell.lid_speed:g} | {cell.dt_fraction:g} | {measures.peak_sigma1:.4g} | "
+            f"{measures.peak_deviator:.4g} | {measures.peak_friction_angle:.2f} | {_strain(measures.strain_at_peak)} | "
+            f"{_strain(measures.strain_at_min_volume)} | {measures.stiffness:.3g} | "
+            f"{measures.sigma3_mean:.5g} ± {measures.sigma3_sd:.3g} | {measures.sigma3_min:.5g}–{measures.sigma3_max:.5g} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -40,7 +55,7 @@ def write(runs: dict[str, BiaxialCell], out_dir: str | Path, title: str) -> list
     data = compute(runs, out_dir)
     table = atomic_write_text(out_dir / "results.md", f"# {title}\n\n{markdown(data)}")
     # volumes relative to the start: particle areas differ between shape variants (c-X %)
-    curves = {label: replace(curve, volume=curve.volume / curve.volume[0]) for label, (_, curve) in data.items()}
+    curves = {label: replace(curve, volume=curve.volume / curve.volume[0]) for label, (_, curve, _) in data.items()}
 
     def draw(axes):
         plot_curves(curves, axes[0], axes[1])

@@ -68,6 +68,8 @@ def collect(out_dir: str | Path, runs: dict) -> dict:
                 values[measure][position] = summary["measures"][measure]
         measures[variant_name] = values
     base = next(iter(runs.values()))
+    order = list(runs)
+    left.sort(key=order.index)  # priority order
     return {"measures": measures, "finished": finished, "left": left, "folders": folders, "base": base,
             "stopped": stopped}
 

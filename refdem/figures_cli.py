@@ -191,6 +191,10 @@ def _command_figures(arguments) -> int:
     if arguments.paper:
         from paper_figures import paper_report
 
+        given = [option for option, value in (("--only", arguments.only), ("--seeds", arguments.seeds),
+                                              ("--scheduler", arguments.scheduler)) if value]
+        if given:
+            raise ValueError(f"--paper runs nothing and writes every figure: {', '.join(given)} does not apply")
         for path in paper_report.write(Path(arguments.out or "figures-paper")):
             print(path)
         print(f"[refdem] paper results written in {time.perf_counter() - started:.0f} s", file=sys.stderr)

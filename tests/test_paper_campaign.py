@@ -85,3 +85,8 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
     assert "solid-e1.4-seed1" in left and "c30-e1.8-seed1" in left and "solid-e1.0-seed1" not in left
     assert (tmp_path / "fig7_elongation.png").stat().st_size > 10_000
     assert not (tmp_path / "fig11_constriction_e1.4.png").exists()  # no finished run to show
+
+
+def test_paper_figures_refuse_options_that_would_be_ignored(tmp_path, capsys):
+    assert main(["figures", "--paper", "--seeds", "1", "--out", str(tmp_path)]) == 2
+    assert "--seeds does not apply" in capsys.readouterr().err

@@ -1,7 +1,7 @@
 """The biaxial variants behind the paper's Figs. 5, 7, 9–12 and how to run them.
 
 Every figure asks for a set of :class:`refdem.biaxial.BiaxialCell` variants of one base
-cell (``QUICK_CELL`` for CI, ``FULL_CELL`` with the paper's settings). Each variant runs in
+cell (``QUICK_FIGURE_CELL`` for CI, :data:`refdem.biaxial.PAPER_CELL` with the paper's settings). Each variant runs in
 its own folder ``OUT/runs/<cell.label>/``; variants shared between figures (e.g. c-0 %,
 elongation 1.0, four monomers appears in Figs. 9 and 10) have the same label and therefore
 run once. A finished run (``compression/final_state.npz`` present and the last row at
@@ -14,24 +14,27 @@ Runs go to local processes (``concurrent.futures.ProcessPoolExecutor``) or, with
 from __future__ import annotations
 
 import math
+import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from refdem.biaxial import BiaxialCell, cell_scene, run_cell
-from refdem.metrics import align_on_linear_regime
+from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, cell_scene, run_cell
 from refdem.io import load_npz, read_csv, write_figure_png
+from refdem.metrics import align_on_linear_regime
 from refdem.run_summary import read_summary
 from refdem.runner import load_checkpoint
-from refdem.simulation import Simulation, SimulationError
+from refdem.simulation import Simulation, SimulationError, preferred_engine
 
-QUICK_CELL = BiaxialCell(
-    particles=100, lid_speed=0.025, max_strain=0.08, dt_fraction=0.1, output_every=100,
+QUICK_FIGURE_CELL = replace(
+    QUICK_CELL, particles=100, lid_speed=0.025, max_strain=0.08, dt_fraction=0.1, output_every=100,
     min_settle_time=0.1, max_settle_time=0.3, settle_speed=1.0e-2,
 )
-"""CI size: 100 particles, lid 0.025 m/s to 8 % strain, dt = T/10, short preparation.
+"""CI size, derived from the quick cell of ``refdem run biaxial`` (:data:`refdem.biaxial.QUICK_CELL`):
+the quick figure set runs 19 variants in the test suite, so each is smaller and faster:
+100 particles, lid 0.025 m/s to 8 % strain, dt = T/10, short preparation.
 
 Measured preparation of a 100-particle cell: the servo walls have compacted it after
 0.06 s and the rms speed is below 1e-2 m/s after about 0.11 s, hence the time bounds.
@@ -39,10 +42,7 @@ One run (c-30 %, elongation 1.8, four monomers, to 5 % at 0.025 m/s) took 44 s o
 shared 2-core machine.
 """
 
-FULL_CELL = BiaxialCell(particles=1400, lid_speed=0.01, max_strain=0.1, output_every=1000)
-"""The paper's settings (§3, Tab. 1): 1400 particles, lid 0.01 m/s, sample every 1000 steps."""
-
-MODES = {"quick": QUICK_CELL, "full": FULL_CELL}
+MODES = {"quick": QUICK_FIGURE_CELL, "full": PAPER_CELL}
 
 FINISHED_STRAIN_TOLERANCE = 1.0e-6
 """Relative: the lid moves at exactly ``lid_speed`` and the step count is rounded up, so the
@@ -84,7 +84,7 @@ def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
     return strain is not None and len(strain) > 0 and strain[-1] >= cell.max_strain * (1 - FINISHED_STRAIN_TOLERANCE)
 
 
-def run_one(cell: BiaxialCell, folder: str | Path, engine: str = "vectorized") -> str:
+def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, threads: int | None = None) -> str:
     """Run (or resume) one variant in ``folder`` unless it is finished; returns the folder.
 
     Raises
@@ -94,6 +94,10 @@ def run_one(cell: BiaxialCell, folder: str | Path, engine: str = "vectorized") -
         RuntimeError so that it crosses process boundaries.
     """
     folder = Path(folder)
+    if threads is not None and engine == "compiled":
+        from refdem.compiled.engine import set_threads
+
+        set_threads(threads)
     if not is_finished(cell, folder):
         try:
             run_cell(cell, folder, engine=engine)
@@ -112,7 +116,7 @@ class RunsStopped(RuntimeError):
 
 
 def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None,
-                 engine: str = "vectorized", names=None, in_order: bool = False) -> dict[str, Path]:
+                 engine: str | None = None, names=None, in_order: bool = False) -> dict[str, Path]:
     """Run every distinct cell of ``cells`` in ``out_dir/runs/<name>``.
 
     Parameters
@@ -122,8 +126,8 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         Local processes (ignored with ``scheduler``).
     scheduler : str, optional
         Address of a Dask scheduler (``"tcp://HOST:PORT"``); needs ``dask[distributed]``.
-    engine : str
-        The simulation engine of every run.
+    engine : str, optional
+        Simulation engine (default :func:`refdem.simulation.preferred_engine`).
     names : iterable of str, optional
         Folder name of each cell (default: its ``label``).
     in_order : bool
@@ -156,6 +160,7 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         pending.sort(key=lambda item: _estimated_cost(item[1]), reverse=True)
     if not pending:
         return folders
+    engine = engine or preferred_engine()
     if scheduler is not None:
         _run_on_dask(pending, folders, scheduler, engine)
         return folders
@@ -167,8 +172,10 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
             except RuntimeError as error:
                 failures.append(str(error))
     else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
-            futures = [pool.submit(run_one, cell, folders[name], engine) for name, cell in pending]
+        processes = min(workers, len(pending))
+        threads = max(1, (os.cpu_count() or 1) // processes)
+        with ProcessPoolExecutor(max_workers=processes) as pool:
+            futures = [pool.submit(run_one, cell, folders[name], engine, threads) for name, cell in pending]
             for future in futures:
                 try:
                     future.result()
@@ -195,7 +202,7 @@ class Curve:
     """The compression record of one run; arrays of shape (K,) over the K samples.
 
     ``aligned_strain`` is ``strain`` shifted so that the linear regime passes through the
-    origin (SPEC §5), ``stiffness`` [N/m] the slope of that regime.
+    origin (docs/model.md#biaxial-compression), ``stiffness`` [N/m] the slope of that regime.
     """
 
     strain: np.ndarray
@@ -236,8 +243,10 @@ def final_simulation(cell: BiaxialCell, folder: str | Path) -> Simulation:
     """The compression simulation of a finished run, restored to its last checkpoint."""
     folder = Path(folder)
     prepared = load_npz(folder / "prepared.npz")
-    simulation = Simulation(cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"]))
-    load_checkpoint(folder / "compression" / "checkpoint.npz", simulation)
+    checkpoint = folder / "compression" / "checkpoint.npz"
+    simulation = Simulation(cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"]),
+                            engine=str(load_npz(checkpoint)["engine"]))
+    load_checkpoint(checkpoint, simulation)
     return simulation
 
 
@@ -261,15 +270,21 @@ def run_curves(config: dict | None, cells: dict) -> dict:
 
 
 def plot_curves(curves: dict, stress_ax, volume_ax=None) -> None:
-    """sigma1 vs aligned eps1 [%] (and the cell volume vs eps1) of named curves."""
+    """sigma1 vs aligned eps1 [%] (and the cell volume relative to its start vs eps1) of named curves.
+
+    The volume is divided by its value at the start of the compression: the particle areas
+    differ between shape variants (by about 20 % between c-0 % and c-30 %), so absolute
+    volumes would set the curves apart by the particles' area, not by how the cells dilate.
+    """
     for name, curve in curves.items():
         line, = stress_ax.plot(100 * curve.aligned_strain, curve.sigma1, label=name, linewidth=1.2)
         if volume_ax is not None:
-            volume_ax.plot(100 * curve.aligned_strain, curve.volume, color=line.get_color(), linewidth=1.2)
+            volume_ax.plot(100 * curve.aligned_strain, curve.volume / curve.volume[0], color=line.get_color(),
+                           linewidth=1.2)
     stress_ax.set_ylabel("σ1 at the lid [N/m]")
     stress_ax.legend(fontsize=8)
     if volume_ax is not None:
-        volume_ax.set_ylabel("cell volume (area) [m²]")
+        volume_ax.set_ylabel("cell volume / start volume")
         volume_ax.set_xlabel("strain ε1 [%] (aligned on the linear regime)")
     else:
         stress_ax.set_xlabel("strain ε1 [%] (aligned on the linear regime)")

@@ -8,14 +8,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
-from paper_figures.biaxial_runs import variant
+from refdem.paper_figures.biaxial_runs import variant
+from refdem import biaxial
 from refdem.biaxial import BiaxialCell
 
-PAPER_CELL = BiaxialCell(particles=1400, lid_speed=0.01, side_pressure=1.0e4, max_strain=0.1, output_every=1000,
-                         dt_fraction=0.05, gear_values=3, preparation="servo", tangential_damping=0.0,
-                         max_settle_time=2.0)
+PAPER_CELL = replace(biaxial.PAPER_CELL, dt_fraction=0.05, gear_values=3, preparation="servo",
+                     tangential_damping=0.0, max_settle_time=2.0)
 """The paper's cell (§3, Tab. 1): 1400 particles, lid 0.01 m/s, σ3 = 1e4 N/m, 10 % strain,
 a sample every 1000 steps; dt = T/20 with 3-value Gear and the servo preparation
 (docs/biaxial.md gives the reasons)."""
@@ -143,7 +143,7 @@ EXPLICIT_FIELDS = ("particles", "elongation", "constriction", "monomers", "chara
 
 def campaign_toml(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> str:
     """The sweep file of the campaign, in priority order."""
-    from refdem.figures_cli import sweep_text
+    from refdem.cli.figures import sweep_text
 
     return sweep_text(campaign_runs(base, seeds), "paper", COMMENTS, EXPLICIT_FIELDS)
 

@@ -1,7 +1,7 @@
 """``results.md`` and the paper-size figures of the paper campaign, from its finished runs.
 
 Reads ``OUT/runs/<variant>-seed<k>/summary.json`` and the compression CSVs of the runs of
-:func:`paper_figures.paper_campaign.campaign_runs` that have finished; runs nothing. A run
+:func:`refdem.paper_figures.paper_campaign.campaign_runs` that have finished; runs nothing. A run
 that has not finished is listed as left, never estimated. Writes into ``OUT``:
 
 - ``results.md``: per variant the mean ± sd over seeds of every measure
@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from paper_figures.biaxial_runs import is_finished, load_curve, write_png
-from paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS, VARIANTS, campaign_runs,
-                                          run_name)
+from refdem.paper_figures.biaxial_runs import is_finished, load_curve, write_png
+from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS, VARIANTS,
+                                                 campaign_runs, run_name)
 from refdem.io import atomic_write_text
 from refdem.metrics import (MEASURE_NAMES, growth_verdict, mean_interval, ratio_interval, verdict)
 from refdem.run_summary import read_summary

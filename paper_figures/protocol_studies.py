@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from paper_figures.biaxial_runs import is_finished
+from refdem.paper_figures.biaxial_runs import is_finished
 from refdem.io import atomic_write_text
 from refdem.run_summary import read_summary
 

@@ -7,10 +7,9 @@ runs have finished (a finished run is read, never redone).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
 
-from paper_figures.biaxial_runs import load_curve, plot_curves, write_png
+from refdem.paper_figures.biaxial_runs import load_curve, plot_curves, write_png
 from refdem.biaxial import BiaxialCell
 from refdem.io import atomic_write_text, read_csv
 from refdem.metrics import compression_measures
@@ -54,12 +53,6 @@ def write(runs: dict[str, BiaxialCell], out_dir: str | Path, title: str) -> list
     out_dir = Path(out_dir)
     data = compute(runs, out_dir)
     table = atomic_write_text(out_dir / "results.md", f"# {title}\n\n{markdown(data)}")
-    # volumes relative to the start: particle areas differ between shape variants (c-X %)
-    curves = {label: replace(curve, volume=curve.volume / curve.volume[0]) for label, (_, curve, _) in data.items()}
-
-    def draw(axes):
-        plot_curves(curves, axes[0], axes[1])
-        axes[1].set_ylabel("cell volume / initial volume")
-
-    figure = write_png(out_dir / "curves.png", draw, 2, title)
+    curves = {label: curve for label, (_, curve, _) in data.items()}
+    figure = write_png(out_dir / "curves.png", lambda axes: plot_curves(curves, axes[0], axes[1]), 2, title)
     return [table, figure]

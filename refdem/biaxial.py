@@ -1,4 +1,4 @@
-"""The paper's biaxial compression test (paper §3, Fig. 5; SPEC §5).
+"""The paper's biaxial compression test (paper §3, Fig. 5; docs/model.md#biaxial-compression).
 
 A cell of particles between a fixed floor, a lid and two side walls under the constant
 pressure ``sigma3`` (servo of paper eqs. 4–5). The protocol, identical for every shape
@@ -29,13 +29,13 @@ from pathlib import Path
 
 import numpy as np
 
-from refdem import shapes
+from refdem import paper_defaults, shapes
 from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
 from refdem.run_summary import write_summary
 from refdem.runner import run_with_output
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
-from refdem.simulation import Simulation, SimulationError
+from refdem.simulation import Simulation, SimulationError, preferred_engine
 from refdem.state import State
 
 PREPARED_STATE_PREFIX = "state_"
@@ -59,7 +59,7 @@ class BiaxialCell:
     elongation : float
         Ellipse aspect ratio epsilon of paper eqs. (6–7) (1.0, 1.4, 1.8).
     constriction : float
-        Non-convexity c-X (0, 0.15, 0.20, 0.30), SPEC §2.
+        Non-convexity c-X (0, 0.15, 0.20, 0.30), docs/model.md#particle-shapes.
     monomers : int
         1 (solid dodecagon, only with constriction 0), 2 or 4 convex monomers per particle.
     characteristic_length : {"cluster", "monomer"}
@@ -90,27 +90,27 @@ class BiaxialCell:
         the spring undamped.
     """
 
-    particles: int = 1400
+    particles: int = paper_defaults.PARTICLES
     elongation: float = 1.0
     constriction: float = 0.0
     monomers: int = 1
     characteristic_length: str = "cluster"
-    youngs_modulus: float = 1.0e7
+    youngs_modulus: float = paper_defaults.YOUNGS_MODULUS
     seed: int = 1
-    lid_speed: float = 0.01
-    side_pressure: float = 1.0e4
+    lid_speed: float = paper_defaults.LID_SPEED
+    side_pressure: float = paper_defaults.SIDE_PRESSURE
     max_strain: float = 0.1
     dt_fraction: float = 0.05
-    output_every: int = 1000
+    output_every: int = paper_defaults.SAMPLE_EVERY
     settle_speed: float = 2.0e-3
     min_settle_time: float = 0.3
     max_settle_time: float = 3.0
-    gravity: float = 9.81
-    density: float = 2640.0
-    wall_density: float = 5000.0
-    friction: float = 0.6
-    damping: float = 0.3
-    servo_mass_factor: float = 0.002
+    gravity: float = paper_defaults.GRAVITY
+    density: float = paper_defaults.DENSITY
+    wall_density: float = paper_defaults.WALL_DENSITY
+    friction: float = paper_defaults.FRICTION
+    damping: float = paper_defaults.DAMPING
+    servo_mass_factor: float = paper_defaults.SERVO_MASS_FACTOR
     preparation: str = "servo"
     gear_values: int = 3
     tangential_damping: float = 0.0
@@ -141,6 +141,15 @@ class BiaxialCell:
         """Short name, e.g. ``e1.4-c20-m4-cluster``."""
         return (f"e{self.elongation:g}-c{round(100 * self.constriction):d}-m{self.monomers}"
                 f"-{self.characteristic_length}-Y{self.youngs_modulus:g}-n{self.particles}-s{self.seed}")
+
+
+PAPER_CELL = BiaxialCell()
+"""The paper's cell (§3, Tab. 1): 1400 particles, lid 0.01 m/s to 10 % strain, a sample every
+1000 steps."""
+
+QUICK_CELL = replace(PAPER_CELL, particles=150, max_strain=0.06, output_every=200, max_settle_time=1.5)
+"""The embedded default of ``refdem run biaxial``: 150 dodecagons compressed to 6 % strain, a
+few minutes on two cores, otherwise the paper's settings."""
 
 
 @dataclass(frozen=True)
@@ -293,15 +302,16 @@ def _rms_speed(simulation: Simulation) -> float:
     return float(np.sqrt(np.mean(np.sum(simulation.state.velocity[free] ** 2, axis=1))))
 
 
-def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: str = "vectorized") -> dict:
+def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: str | None = None) -> dict:
     """Run (or reload) the preparation; returns the prepared state (``prepared.npz``).
 
-    Besides the state it records the wall and CPU seconds of the call that finished it.
+    ``engine`` defaults to :func:`refdem.simulation.preferred_engine`. Besides the state it
+    records the wall and CPU seconds of the call that finished it.
     """
     prepared_path = out_dir / "prepared.npz"
     if prepared_path.exists():
         return load_npz(prepared_path)
-    simulation = Simulation(cell_scene(cell, "preparation"), engine=engine)
+    simulation = Simulation(cell_scene(cell, "preparation"), engine=engine or preferred_engine())
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
     minimum_steps = int(cell.min_settle_time / simulation.dt)
 
@@ -355,10 +365,11 @@ def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.nda
     return replace(previous, step=0, time=0.0, velocity=velocity, servo_speed=servo_speed)
 
 
-def compression_simulation(cell: BiaxialCell, prepared: dict, engine: str = "vectorized") -> Simulation:
-    """The compression of ``cell`` at its first step, continuing the ``prepared`` state."""
+def compression_simulation(cell: BiaxialCell, prepared: dict, engine: str | None = None) -> Simulation:
+    """The compression of ``cell`` at its first step, continuing the ``prepared`` state
+    (``engine`` defaults to :func:`refdem.simulation.preferred_engine`)."""
     scene = cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"])
-    simulation = Simulation(scene, engine=engine)
+    simulation = Simulation(scene, engine=engine or preferred_engine())
     simulation.state = continued_state(simulation, prepared, np.array([0.0, -cell.lid_speed]))
     return simulation
 
@@ -375,7 +386,7 @@ def solid_area(cell: BiaxialCell) -> float:
     return float(sum(template.area for template in _particle_templates(cell)[0]))
 
 
-def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str = "vectorized"):
+def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str | None = None):
     """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
     simulation = compression_simulation(cell, prepared, engine)
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
@@ -388,7 +399,7 @@ def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = 
     )
 
 
-def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str = "vectorized"):
+def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str | None = None):
     """Preparation then compression in ``out_dir``, then ``summary.json``; both phases resume
     from what is already there.
 
@@ -396,8 +407,11 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, eng
     statistics, the servo's expected lag and the phases' wall and CPU seconds. A compression
     that stops (``SimulationError``, e.g. a runaway overlap when asperities are pulled
     through) gets a summary of what it reached, with the reason, before the error is raised
-    again: the run counts as done and is not repeated.
+    again: the run counts as done and is not repeated. ``engine`` (default
+    :func:`refdem.simulation.preferred_engine`) must be the one that wrote any checkpoint
+    being resumed.
     """
+    engine = engine or preferred_engine()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     prepared = prepare(cell, out_dir, progress=progress, engine=engine)

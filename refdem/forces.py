@@ -2,7 +2,8 @@
 
 Only the normal/tangential terms a scene lists are evaluated (effects ``normal_elastic``,
 ``normal_damping``, ``friction``); a term that is not listed is never called. Monomer forces
-of a cluster add up on its body (clusters exist only in this reduction, SPEC §1), with torques
+of a cluster add up on its body (clusters exist only in this reduction,
+docs/model.md#forces-on-bodies), with torques
 about the body's centre of mass.
 
 Energy bookkeeping: :func:`contact_powers` gives the power of each force term on all pairs,
@@ -77,7 +78,7 @@ def contact_forces(model, contacts: Contacts, state_arrays, world_centroid, spri
     world_centroid : ndarray, shape (M, 2)
         World monomer centroids (for ``characteristic_length = "monomer"``).
     spring, previous_area : ndarray, shape (C,), or None
-        Contact memory (see :mod:`refdem.history`); None when the scene does not need it.
+        Contact memory (see :mod:`refdem.contact_memory`); None when the scene does not need it.
 
     Returns
     -------

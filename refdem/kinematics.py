@@ -1,14 +1,14 @@
 """Rigid-body kinematics: world vertices from poses, and velocities of material points.
 
 World vertices are always rebuilt from the body-frame vertices and the current pose, never
-rotated incrementally, so that rounding cannot accumulate (SPEC §1).
+rotated incrementally, so that rounding cannot accumulate (docs/model.md#bodies-monomers-and-clusters).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from refdem.clip import PackedPolygons
+from refdem.packed_polygons import PackedPolygons
 
 
 def world_polygons(body_frame: PackedPolygons, monomer_body, position, angle) -> PackedPolygons:

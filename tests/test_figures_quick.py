@@ -1,6 +1,6 @@
 """The paper's simulation figures at quick size, and the pictures of refdem.render.
 
-The quick set (all figures, 19 biaxial variants of ``QUICK_CELL``, one seed) runs ONCE per
+The quick set (all figures, 19 biaxial variants of ``QUICK_FIGURE_CELL``, one seed) runs ONCE per
 module into a temporary folder (about 630 s of CPU in all, ~5–6 minutes on two idle cores;
 18.5 minutes were measured on the shared, loaded machine). Set
 ``REFDEM_FIGURES_DIR`` to reuse a folder that ``refdem figures --quick --out DIR`` filled:
@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_figures.biaxial_runs import QUICK_CELL, load_curve, run_dir, strength, variant
-from refdem.figures_cli import FIGURE_MODULES, run_figures
+from refdem.paper_figures.biaxial_runs import QUICK_FIGURE_CELL, load_curve, run_dir, strength, variant
+from refdem.cli.figures import FIGURE_MODULES, run_figures
 from refdem.render import SnapshotRecorder, contact_force_magnitude, snapshot, write_animation, write_snapshot_png
 from refdem.runner import run_with_output
 from refdem.scene import Scene
@@ -37,7 +37,7 @@ def quick_figures(tmp_path_factory) -> Path:
 
 
 def peak_sigma1(out_dir: Path, **changes) -> float:
-    return strength(load_curve(run_dir(out_dir, variant(QUICK_CELL, **changes)))).peak_sigma1
+    return strength(load_curve(run_dir(out_dir, variant(QUICK_FIGURE_CELL, **changes)))).peak_sigma1
 
 
 def test_every_figure_is_written(quick_figures):
@@ -73,7 +73,7 @@ def pressed_squares(overlap_depth: float, side: float = 0.01) -> Scene:
 def test_force_colour_is_the_contact_force_magnitude():
     overlap_depth, side, youngs_modulus = 1.0e-4, 0.01, 1.0e7
     magnitude = contact_force_magnitude(Simulation(pressed_squares(overlap_depth, side)))
-    # SPEC §3: F_el = Y A / l, A = side * delta, lever arms |r| = (side - delta) / 2 from each
+    # docs/model.md#contact-law: F_el = Y A / l, A = side * delta, lever arms |r| = (side - delta) / 2 from each
     # centre to the overlap centroid, so l = 4 r r / (r + r) = side - delta
     expected = youngs_modulus * side * overlap_depth / (side - overlap_depth)
     # clipping axis-aligned squares is exact up to coordinate rounding, ~1e-16 / (delta / side)

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_figures import paper_campaign, paper_report
+from refdem.paper_figures import paper_campaign, paper_report
 from refdem.cli import main
-from refdem.figures_cli import read_sweep
+from refdem.cli.figures import read_sweep
 from refdem.io import write_csv
 from refdem.metrics import MEASURE_NAMES
 
@@ -89,4 +89,4 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
 
 def test_paper_figures_refuse_options_that_would_be_ignored(tmp_path, capsys):
     assert main(["figures", "--paper", "--seeds", "1", "--out", str(tmp_path)]) == 2
-    assert "--seeds does not apply" in capsys.readouterr().err
+    assert "--seeds: --paper runs nothing" in capsys.readouterr().err

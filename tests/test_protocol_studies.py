@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from refdem.cli import main
-from refdem.figures_cli import read_sweep, sweep_text
+from refdem.cli.figures import read_sweep, sweep_text
 from refdem.run_summary import read_summary
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"

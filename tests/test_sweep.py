@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from paper_figures.biaxial_runs import is_finished, run_dir, run_variants
+from refdem.paper_figures.biaxial_runs import is_finished, run_dir, run_variants
 from refdem.biaxial import BiaxialCell
 from refdem.cli import main
-from refdem.figures_cli import load_sweep
+from refdem.cli.figures import load_sweep
 
 TINY = dict(particles=16, max_strain=0.005, lid_speed=0.05, dt_fraction=0.1, output_every=100,
             min_settle_time=0.02, max_settle_time=0.05, settle_speed=1.0e-2)
@@ -95,7 +95,7 @@ def test_dask_cluster_runs_the_sweep(tmp_path):
 
 
 def test_named_runs_and_the_report_are_read_in_file_order(tmp_path):
-    from refdem.figures_cli import read_sweep, sweep_text
+    from refdem.cli.figures import read_sweep, sweep_text
 
     runs = {"b-first": BiaxialCell(**TINY, elongation=1.4), "a-second": BiaxialCell(**TINY)}
     path = tmp_path / "named.toml"
@@ -110,7 +110,7 @@ def test_named_runs_and_the_report_are_read_in_file_order(tmp_path):
     ("[[runs]]\nname = 'a/b'\nparticles = 16\n", "folder name"),
 ])
 def test_bad_names_and_reports_are_refused(tmp_path, text, message):
-    from refdem.figures_cli import read_sweep
+    from refdem.cli.figures import read_sweep
 
     path = tmp_path / "bad.toml"
     path.write_text(text)

@@ -1,6 +1,6 @@
 """Check 5 — composite c-0 % cluster vs solid dodecagon (paper §4, Fig. 9).
 
-The c-0 % cluster is the convex dodecagon cut into four quadrant monomers (SPEC §2). Its mass,
+The c-0 % cluster is the convex dodecagon cut into four quadrant monomers (docs/model.md#particle-shapes). Its mass,
 centre and inertia must equal the solid's (exact polygon formulas: equal to rounding). In
 collisions the response is identical whenever the overlap lies inside one monomer (a face of
 the dodecagon belongs to one quadrant): head-on and oblique face impacts, with
@@ -26,9 +26,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from refdem import shapes
+from refdem import paper_defaults, shapes
 from refdem.simulation import Simulation
-from verification import core
+from refdem.verification import core
 
 HALF_AXES = (0.0066, 0.0045)
 """a, b [m]: elongation ≈ 1.47 (the paper's ε = 1.4 class with r = 0.0055)."""
@@ -46,11 +46,7 @@ relative per step; ~1e3 steps of a collision amplify it to ≲1e-12; 1e-9 leaves
 
 
 def shape(monomers: int) -> dict:
-    """The solid dodecagon, or the c-0 % cluster given as explicit monomers.
-
-    (``{dodecagon = [a, b], monomers = 4}`` is refused by the scene parser at the time of
-    writing, which takes the option ``monomers`` for the shape kind of the same name.)
-    """
+    """The solid dodecagon, or the c-0 % cluster given as explicit monomers."""
     if monomers == 1:
         return {"dodecagon": list(HALF_AXES)}
     pieces = shapes.constricted_monomers(*HALF_AXES, 0.0, monomers=monomers)
@@ -119,7 +115,7 @@ def response_difference(solid, composite):
     return float(velocity), float(abs(t_composite / t_solid - 1.0))
 
 
-def pile(monomers, engine, duration, nudge=0.0, friction=0.6):
+def pile(monomers, engine, duration, nudge=0.0, friction=paper_defaults.FRICTION):
     """Three dodecagons (two on the floor, one on top, turned arbitrarily) settle under gravity
     with damping and friction in a box; returns the final positions (3, 2), angles (3,) and
     velocities (3, 2). ``nudge`` [m] shifts the top particle sideways (sensitivity probe)."""
@@ -135,7 +131,8 @@ def pile(monomers, engine, duration, nudge=0.0, friction=0.6):
                   wall=True),
     ]
     effects = ["gravity", "normal_elastic", "normal_damping", "walls"] + (["friction"] if friction > 0 else [])
-    scene = core.scene(bodies, effects, gravity=[0.0, -9.81], damping=0.3, friction=friction)
+    scene = core.scene(bodies, effects, gravity=[0.0, -paper_defaults.GRAVITY],
+                       damping=paper_defaults.DAMPING, friction=friction)
     simulation = Simulation(scene, engine=engine)
     simulation.run(until=duration)
     return simulation.state.position[:3].copy(), simulation.state.angle[:3].copy(), simulation.state.velocity[:3]

@@ -2,7 +2,7 @@
 
 The engine's duration (first to last step in contact, both ends refined to the zero of the
 penetration) is compared with the exact contact time of the model's own law
-``F = Y a δ/(a - δ)`` (mpmath quadrature, :mod:`verification.oscillator`), for Gear 3..6
+``F = Y a δ/(a - δ)`` (mpmath quadrature, :mod:`refdem.verification.oscillator`), for Gear 3..6
 and several dt/T; the order of convergence is fitted. The model's exact time differs from the
 paper's ``π sqrt(m/Y)`` by the law's O(δ/a) hardening (l = a - δ), checked against first-order
 perturbation theory.
@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 import time
 
-from verification import core
-from verification.collisions import APPROACH_SPEED, CONFIGURATIONS, measure, reference_contact_time, setup
+from refdem.verification import core
+from refdem.verification.collisions import APPROACH_SPEED, CONFIGURATIONS, measure, reference_contact_time, setup
 
 GEAR_VALUES = (3, 4, 5, 6)
 FRACTIONS = {"quick": (1 / 10, 1 / 20, 1 / 50, 1 / 100), "full": (1 / 5, 1 / 10, 1 / 20, 1 / 50, 1 / 100, 1 / 200)}
@@ -64,7 +64,7 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
         fit = fits[configuration][3]
         results.append(core.make_result(
             f"contact_time.{configuration}.gear3_order", fit.order, 2.0, 0.2,
-            "3-value Gear is velocity Verlet: global order 2 (brief: assert >= 1.8)", "at_least",
+            "3-value Gear is velocity Verlet: global order 2 (asserted >= 1.8)", "at_least",
             details, (figure_path,), seconds))
         at_hundred = [abs(error) for fraction, error, _ in table[configuration][3] if math.isclose(fraction, 0.01)][0]
         bound = float(fit(0.01))

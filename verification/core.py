@@ -15,18 +15,14 @@ from typing import NamedTuple
 
 import numpy as np
 
+from refdem.paper_defaults import DENSITY, YOUNGS_MODULUS
+from refdem.io import write_figure_png
 from refdem.scene import Scene
-from refdem.simulation import Simulation
+from refdem.simulation import DEFAULT_ENGINE, Simulation
 
 MODES = ("quick", "full")
-YOUNGS_MODULUS = 1.0e7
-"""Paper Tab. 1 [N/m]."""
-DENSITY = 2640.0
-"""Paper Tab. 1 [kg/m²]."""
 SIDE = 0.01
 """Side of the test squares [m] (1 cm, the particles' size scale)."""
-DEFAULT_ENGINE = "vectorized"
-"""Engine used by the suite: the fast one, the one users run (``--engine plain`` selects the oracle)."""
 
 
 @dataclass(frozen=True)
@@ -287,11 +283,10 @@ def new_figure(*args, **kwargs):
 
 
 def save_figure(figure, out_dir, filename) -> Path:
+    """Write ``figure`` to ``out_dir/filename`` (atomically, :func:`refdem.io.write_figure_png`) and close it."""
     import matplotlib.pyplot as pyplot
 
-    path = Path(out_dir) / filename
-    path.parent.mkdir(parents=True, exist_ok=True)
     figure.tight_layout()
-    figure.savefig(path, dpi=110)
+    path = write_figure_png(Path(out_dir) / filename, figure, dpi=110)
     pyplot.close(figure)
     return path

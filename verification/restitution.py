@@ -1,4 +1,4 @@
-"""Check 2 — restitution with the non-attraction cutoff (paper §2, SPEC §3).
+"""Check 2 — restitution with the non-attraction cutoff (paper §2, docs/model.md#contact-law).
 
 Theory: ``e = exp(-(β/ω)(π - 2 arctan(β/ω)))`` (cutoff) vs ``exp(-πζ/sqrt(1-ζ²))`` (no
 cutoff), ζ = γ/2 for two free squares, γ/(2√2) for a square on an immobile one. The formula
@@ -17,10 +17,10 @@ import math
 import time
 from dataclasses import replace
 
-from verification import core
-from verification.collisions import (APPROACH_SPEED, CONFIGURATIONS, ONSET_PHASES, measure, reference_restitution,
+from refdem.verification import core
+from refdem.verification.collisions import (APPROACH_SPEED, CONFIGURATIONS, ONSET_PHASES, measure, reference_restitution,
                                      setup)
-from verification.oscillator import collide_rk4, restitution_formula, restitution_without_cutoff
+from refdem.verification.oscillator import collide_rk4, restitution_formula, restitution_without_cutoff
 
 DAMPINGS = {"quick": (0.3,), "full": (0.1, 0.3, 0.6)}
 FRACTIONS = {"quick": (1 / 20, 1 / 50, 1 / 100, 1 / 200, 1 / 400),

@@ -2,7 +2,7 @@
 
 ``run_suite("quick", out_dir)`` is the CI variant (a few minutes); ``"full"`` is the committed
 report (``docs/verification``), which also runs the accuracy-cost study
-(:mod:`verification.accuracy_cost`).
+(:mod:`refdem.verification.accuracy_cost`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import time
 import traceback
 from pathlib import Path
 
-from verification import core
+from refdem.verification import core
 
 CHECKS = (
     "contact_time",
@@ -26,19 +26,18 @@ CHECKS = (
     "integrator_order",
 )
 """Check modules in report order; each has ``run(mode, out_dir, engine) -> list[CheckResult]``.
-A module that does not exist (not written yet) is listed in the report as missing, never as
-passed."""
+A module that does not exist is listed in the report as missing, never as passed."""
 
 
 def run_check(name: str, mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.CheckResult]:
     """Run one check module; an exception becomes a failed result naming it."""
     start = time.perf_counter()
     try:
-        module = importlib.import_module(f"verification.{name}")
+        module = importlib.import_module(f"refdem.verification.{name}")
     except ModuleNotFoundError as error:
-        if error.name != f"verification.{name}":
+        if error.name != f"refdem.verification.{name}":
             raise
-        return [core.make_result(f"{name}.missing", float("nan"), 0.0, 0.0, "check module not written", "abs",
+        return [core.make_result(f"{name}.missing", float("nan"), 0.0, 0.0, "check module missing", "abs",
                                  {"error": str(error)})]
     try:
         return list(module.run(mode, out_dir, engine))
@@ -79,7 +78,7 @@ def run_suite(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE, checks=CHEC
             progress(f"{name}: {len(check_results) - failed}/{len(check_results)} passed in {timings[name]:.1f} s")
     accuracy_summary = None
     if mode == "full":
-        from verification import accuracy_cost
+        from refdem.verification import accuracy_cost
 
         accuracy_start = time.perf_counter()
         accuracy_summary = accuracy_cost.run_study(out_dir, engine)

@@ -33,24 +33,26 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
+from refdem.scene import read_toml
 from refdem.simulation import ENGINES
+from refdem.cli.options import refuse_given
 
 FIGURE_MODULES = {
-    "fig5": "paper_figures.fig5_cell",
-    "fig7": "paper_figures.fig7_elongation",
-    "fig9": "paper_figures.fig9_composite",
-    "fig10_12": "paper_figures.fig10_12_constriction",
-    "y_quarter": "paper_figures.fig_y_quarter",
-    "results": "paper_figures.results_table",
+    "fig5": "refdem.paper_figures.fig5_cell",
+    "fig7": "refdem.paper_figures.fig7_elongation",
+    "fig9": "refdem.paper_figures.fig9_composite",
+    "fig10_12": "refdem.paper_figures.fig10_12_constriction",
+    "y_quarter": "refdem.paper_figures.fig_y_quarter",
+    "results": "refdem.paper_figures.results_table",
 }
 """Figure name (``--only``) -> module with ``compute(config)``, ``plot(data, ax)``, ``write(config)``."""
 
 CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
+DEFAULT_WORKERS = 2
 
 
 def _figure_module(name: str):
@@ -67,13 +69,13 @@ def _variants_of(name: str, base, seeds) -> list:
 
 
 def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | None,
-                seeds: tuple[int, ...] | None = None) -> list[Path]:
+                seeds: tuple[int, ...] | None = None, engine: str | None = None) -> list[Path]:
     """Run all variants of ``names`` in one pool, then write each figure; returns the files.
 
     ``seeds`` (default: the base cell's seed) are the seeds of the results table; the
     figures show the base cell's seed.
     """
-    from paper_figures.biaxial_runs import base_cell, run_variants
+    from refdem.paper_figures.biaxial_runs import base_cell, run_variants
 
     unknown = [name for name in names if name not in FIGURE_MODULES]
     if unknown:
@@ -81,7 +83,7 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     base = base_cell(mode)
     seeds = tuple(seeds or (base.seed,))
     cells = [cell for name in names for cell in _variants_of(name, base, seeds)]
-    run_variants(cells, out_dir, workers, scheduler)
+    run_variants(cells, out_dir, workers, scheduler, engine)
     config = {"mode": mode, "out_dir": str(out_dir), "workers": workers, "scheduler": scheduler, "seeds": seeds}
     written = []
     for name in names:
@@ -107,15 +109,12 @@ def read_sweep(path: str | Path) -> Sweep:
     Raises
     ------
     ValueError
-        On a missing or empty ``runs`` list, any other top-level key than ``report``, an
+        On a missing, unreadable or malformed file, a missing or empty ``runs`` list, any
+        other top-level key than ``report``, an
         unknown report, a key that is neither a BiaxialCell field nor ``name`` (naming the run
         and the key), a bad value, or two runs with one folder name.
     """
-    with open(path, "rb") as stream:
-        try:
-            document = tomllib.load(stream)
-        except tomllib.TOMLDecodeError as error:
-            raise ValueError(f"{path}: not valid TOML: {error}") from None
+    document = read_toml(path, "sweep file")
     extra = sorted(set(document) - {"runs", "report"})
     if extra:
         raise ValueError(f"{path}: unknown top-level key(s) {extra}; a sweep has [[runs]] tables and a report")
@@ -174,50 +173,55 @@ def load_sweep(path: str | Path) -> list[BiaxialCell]:
 def write_sweep_report(sweep: Sweep, out_dir: Path, title: str) -> list[Path]:
     """The report the sweep names, from its finished runs in ``out_dir/runs``."""
     if sweep.report == "paper":
-        from paper_figures import paper_report
+        from refdem.paper_figures import paper_report
 
         return paper_report.write(out_dir)
     if sweep.report in ("preparation", "accuracy"):
-        from paper_figures import protocol_studies
+        from refdem.paper_figures import protocol_studies
 
         return protocol_studies.write(sweep.report, sweep.runs, out_dir)
-    from paper_figures import sweep_report
+    from refdem.paper_figures import sweep_report
 
     return sweep_report.write(sweep.runs, out_dir, title)
 
 
 def _command_figures(arguments) -> int:
-    started = time.perf_counter()
     if arguments.paper:
-        from paper_figures import paper_report
+        from refdem.paper_figures import paper_report
 
-        given = [option for option, value in (("--only", arguments.only), ("--seeds", arguments.seeds),
-                                              ("--scheduler", arguments.scheduler)) if value]
-        if given:
-            raise ValueError(f"--paper runs nothing and writes every figure: {', '.join(given)} does not apply")
+        refuse_given(arguments, ("only", "seeds", "scheduler", "workers", "engine"),
+                     "--paper runs nothing: it writes every figure from the finished runs")
+        started = time.perf_counter()
         for path in paper_report.write(Path(arguments.out or "figures-paper")):
             print(path)
         print(f"[refdem] paper results written in {time.perf_counter() - started:.0f} s", file=sys.stderr)
         return 0
     mode = "full" if arguments.full else "quick"
     names = arguments.only or list(FIGURE_MODULES)
+    if "results" not in names:
+        refuse_given(arguments, ("seeds",), "used only by the results table; add 'results' to --only")
+    _refuse_workers_with_scheduler(arguments)
     out_dir = Path(arguments.out or f"figures-{mode}")
-    for path in run_figures(names, mode, out_dir, arguments.workers, arguments.scheduler, arguments.seeds):
+    started = time.perf_counter()
+    for path in run_figures(names, mode, out_dir, arguments.workers or DEFAULT_WORKERS, arguments.scheduler,
+                            arguments.seeds, arguments.engine):
         print(path)
     print(f"[refdem] figures ({mode}) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
     return 0
 
 
 def _command_sweep(arguments) -> int:
-    from paper_figures.biaxial_runs import RunsStopped, run_variants
+    from refdem.paper_figures.biaxial_runs import RunsStopped, run_variants
 
+    _refuse_workers_with_scheduler(arguments)
     sweep = read_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")
     started = time.perf_counter()
+    workers = arguments.workers or DEFAULT_WORKERS
     status = 0
     try:
-        folders = run_variants(sweep.runs.values(), out_dir, arguments.workers, arguments.scheduler,
-                               engine=arguments.engine, names=sweep.runs, in_order=True)
+        folders = run_variants(sweep.runs.values(), out_dir, workers, arguments.scheduler, arguments.engine,
+                               names=sweep.runs, in_order=True)
         for name, folder in folders.items():
             print(f"{name}\t{folder}")
     except RunsStopped as stopped:
@@ -236,9 +240,16 @@ def _workers(text: str) -> int:
     return value
 
 
+def _refuse_workers_with_scheduler(arguments) -> None:
+    if arguments.scheduler is not None:
+        refuse_given(arguments, ("workers",), "not used with --scheduler (the cluster's workers run the cells)")
+
+
 def _add_execution_arguments(parser) -> None:
-    parser.add_argument("--workers", type=_workers, default=2, help="local worker processes (default 2)")
+    parser.add_argument("--workers", type=_workers, help=f"local worker processes (default {DEFAULT_WORKERS})")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT")
+    parser.add_argument("--engine", choices=ENGINES, default=None,
+                        help="simulation engine (default: compiled, or vectorized without numba)")
 
 
 def register(commands) -> None:
@@ -260,6 +271,5 @@ def register(commands) -> None:
     sweep = commands.add_parser("sweep", help="run a TOML list of biaxial cells in parallel (resumable)")
     sweep.add_argument("sweep", help="sweep file with [[runs]] tables of BiaxialCell fields")
     sweep.add_argument("--out", default=None, help="output folder (default sweep-<file name>)")
-    sweep.add_argument("--engine", choices=ENGINES, default="vectorized", help="simulation engine of every run")
     _add_execution_arguments(sweep)
     sweep.set_defaults(handler=_command_sweep)

@@ -1,7 +1,7 @@
 """``refdem verify`` and ``refdem accuracy``: the verification suites on the command line.
 
 ``refdem verify [--quick|--full] [--out DIR] [--engine E]`` runs the checks of
-:mod:`verification.suite` and writes ``report.md``, ``results.json`` and PNGs (exit code 1 if
+:mod:`refdem.verification.suite` and writes ``report.md``, ``results.json`` and PNGs (exit code 1 if
 any check fails). ``refdem accuracy [--out DIR]`` runs the accuracy-cost study alone.
 Registered by :mod:`refdem.cli` through :func:`register`.
 """
@@ -12,7 +12,8 @@ import sys
 import time
 from pathlib import Path
 
-ENGINES = ("vectorized", "plain")
+from refdem.simulation import DEFAULT_ENGINE, ENGINES
+
 
 
 def register(commands) -> None:
@@ -25,17 +26,17 @@ def register(commands) -> None:
                        help="the full suite and the accuracy-cost study (< 30 min)")
     verify.set_defaults(mode="quick")
     verify.add_argument("--out", default="verification-report", help="report folder (default: verification-report)")
-    verify.add_argument("--engine", choices=ENGINES, default="vectorized")
+    verify.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE)
     verify.set_defaults(handler=command_verify)
 
     accuracy = commands.add_parser("accuracy", help="what accuracy costs in time: error vs wall-clock study")
     accuracy.add_argument("--out", default="verification-report", help="report folder (default: verification-report)")
-    accuracy.add_argument("--engine", choices=ENGINES, default="vectorized")
+    accuracy.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE)
     accuracy.set_defaults(handler=command_accuracy)
 
 
 def command_verify(arguments) -> int:
-    from verification.suite import run_suite
+    from refdem.verification.suite import run_suite
 
     start = time.perf_counter()
     results = run_suite(arguments.mode, Path(arguments.out), engine=arguments.engine,
@@ -50,7 +51,7 @@ def command_verify(arguments) -> int:
 
 
 def command_accuracy(arguments) -> int:
-    from verification.accuracy_cost import run_study
+    from refdem.verification.accuracy_cost import run_study
 
     summary = run_study(Path(arguments.out), engine=arguments.engine)
     print(f"[accuracy] {summary}; wrote {Path(arguments.out) / 'accuracy_cost.md'}", file=sys.stderr)

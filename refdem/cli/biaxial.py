@@ -1,7 +1,8 @@
 """``refdem run biaxial``: the paper's biaxial test from the command line, with its plot.
 
-Without options it runs the embedded default scene — a quick cell (``QUICK_CELL``) that
-finishes in a few minutes on two cores — and writes ``stress_strain.png`` next to the CSV.
+Without options it runs the embedded default scene — the quick cell
+(:data:`refdem.biaxial.QUICK_CELL`) that finishes in a few minutes on two cores — and writes
+``stress_strain.png`` next to the CSV.
 ``--particles 1400 --elongation 1.4 --constriction 0.2 --monomers 4 ...`` gives any variant.
 """
 
@@ -12,16 +13,19 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from refdem.biaxial import PREPARATIONS, BiaxialCell, run_cell
+from refdem.biaxial import PAPER_CELL, PREPARATIONS, QUICK_CELL, BiaxialCell, run_cell
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
 
-QUICK_CELL = BiaxialCell(particles=150, max_strain=0.06, output_every=200, max_settle_time=1.5)
-"""The embedded default scene: 150 dodecagons, compressed to 6 % strain."""
+CELL_FIELD_OPTIONS = ("particles", "elongation", "constriction", "monomers", "characteristic_length",
+                      "youngs_modulus", "seed", "max_strain", "lid_speed", "preparation")
+"""Options of :func:`add_biaxial_arguments` that replace a BiaxialCell field of the same name."""
+CELL_OPTIONS = CELL_FIELD_OPTIONS + ("paper",)
+"""Every option of :func:`add_biaxial_arguments` (attribute names)."""
 
 
 def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("biaxial cell (with scene 'biaxial')")
+    group = parser.add_argument_group("biaxial cell (with 'biaxial' or a [biaxial_cell] file)")
     group.add_argument("--particles", type=int, help="number of particles (paper: 1400)")
     group.add_argument("--elongation", type=float, help="1.0, 1.4, 1.8 in the paper")
     group.add_argument("--constriction", type=float, help="0, 0.15, 0.2, 0.3 in the paper")
@@ -33,7 +37,7 @@ def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--lid-speed", type=float, help="[m/s], paper 0.01")
     group.add_argument("--preparation", choices=PREPARATIONS,
                        help="compact the packing with the cell's friction (servo, default) or with mu = 0 (frictionless)")
-    group.add_argument("--paper", action="store_true",
+    group.add_argument("--paper", action="store_true", default=None,
                        help="start from the paper's cell (1400 particles, sample every 1000 steps, "
                             "10 %% strain) instead of the quick cell")
 
@@ -42,15 +46,12 @@ def cell_from_arguments(arguments, base: BiaxialCell | None = None) -> BiaxialCe
     """The quick (or, with ``--paper``, the paper's) cell with every option the user gave
     replaced; ValueError on bad values."""
     changes = {
-        name: getattr(arguments, name)
-        for name in ("particles", "elongation", "constriction", "monomers", "characteristic_length",
-                     "youngs_modulus", "seed", "max_strain", "lid_speed", "preparation")
-        if getattr(arguments, name, None) is not None
+        name: getattr(arguments, name) for name in CELL_FIELD_OPTIONS if getattr(arguments, name, None) is not None
     }
     if changes.get("constriction", 0) and "monomers" not in changes:
         changes["monomers"] = 4
     if base is None:
-        base = BiaxialCell() if getattr(arguments, "paper", False) else QUICK_CELL
+        base = PAPER_CELL if getattr(arguments, "paper", False) else QUICK_CELL
     return replace(base, **changes)
 
 
@@ -89,7 +90,7 @@ def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:
     out_dir = Path(arguments.out)
     print(f"[refdem] biaxial cell {cell.label} -> {out_dir}", file=sys.stderr)
     try:
-        result = run_cell(cell, out_dir, progress=not arguments.quiet, engine=getattr(arguments, "engine", "vectorized"))
+        result = run_cell(cell, out_dir, progress=not arguments.quiet, engine=arguments.engine)
     except RunInterrupted as interrupted:
         print(f"[refdem] {interrupted}", file=sys.stderr)
         return 130

@@ -14,6 +14,7 @@ Runs go to local processes (``concurrent.futures.ProcessPoolExecutor``) or, with
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, replace
@@ -174,7 +175,8 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
     else:
         processes = min(workers, len(pending))
         threads = max(1, (os.cpu_count() or 1) // processes)
-        with ProcessPoolExecutor(max_workers=processes) as pool:
+        # forkserver: a parent that has run the compiled engine holds OpenMP threads, and forking it is unsafe
+        with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("forkserver")) as pool:
             futures = [pool.submit(run_one, cell, folders[name], engine, threads) for name, cell in pending]
             for future in futures:
                 try:

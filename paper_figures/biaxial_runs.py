@@ -14,15 +14,18 @@ Runs go to local processes (``concurrent.futures.ProcessPoolExecutor``) or, with
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, align_on_linear_regime, cell_scene, run_cell
+from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, cell_scene, run_cell
 from refdem.io import load_npz, read_csv, write_figure_png
+from refdem.metrics import align_on_linear_regime
+from refdem.run_summary import read_summary
 from refdem.runner import load_checkpoint
 from refdem.simulation import Simulation, SimulationError, preferred_engine
 
@@ -65,7 +68,16 @@ def run_dir(out_dir: str | Path, cell: BiaxialCell) -> Path:
 
 
 def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
-    """True when the compression of ``cell`` in ``folder`` has reached ``max_strain``."""
+    """True when the compression of ``cell`` in ``folder`` has reached ``max_strain``.
+
+    A run is finished when its ``summary.json`` belongs to ``cell`` (the summary is written
+    last, and it is committed with the CSVs, so a checkout without the binary states still
+    knows its finished runs), or, for runs without a summary, when ``compression/`` holds the
+    final state and the CSV reaches ``max_strain``.
+    """
+    summary = read_summary(folder)
+    if summary is not None:
+        return summary["cell"] == asdict(cell)
     compression = Path(folder) / "compression"
     if not (compression / "final_state.npz").exists() or not (compression / "timeseries.csv").exists():
         return False
@@ -100,9 +112,13 @@ def _estimated_cost(cell: BiaxialCell) -> float:
     return cell.monomers * cell.particles * math.sqrt(cell.youngs_modulus) / cell.dt_fraction
 
 
+class RunsStopped(RuntimeError):
+    """Some runs of a set stopped (the others finished); the message names each."""
+
+
 def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None,
-                 engine: str | None = None) -> dict[str, Path]:
-    """Run every distinct cell of ``cells`` in ``out_dir/runs/<label>``.
+                 engine: str | None = None, names=None, in_order: bool = False) -> dict[str, Path]:
+    """Run every distinct cell of ``cells`` in ``out_dir/runs/<name>``.
 
     Parameters
     ----------
@@ -113,52 +129,73 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         Address of a Dask scheduler (``"tcp://HOST:PORT"``); needs ``dask[distributed]``.
     engine : str, optional
         Simulation engine (default :func:`refdem.simulation.preferred_engine`).
+    names : iterable of str, optional
+        Folder name of each cell (default: its ``label``).
+    in_order : bool
+        Start the runs in the given order (a priority order); by default the longest first.
 
     Returns
     -------
-    dict of label -> Path
+    dict of name -> Path
         The run folder of every cell.
 
     Raises
     ------
     ValueError
-        When two different cells have the same label (they would share a folder).
+        When two different cells have the same folder name.
+    RunsStopped
+        After every run has ended, when some of them stopped (naming them).
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
+    cells = list(cells)
+    names = [cell.label for cell in cells] if names is None else list(names)
     distinct = {}
-    for cell in cells:
-        if distinct.setdefault(cell.label, cell) != cell:
-            raise ValueError(f"two different cells share the folder name {cell.label!r} (the label leaves out "
-                             "lid_speed, max_strain, dt_fraction, ...); give them different seeds or out dirs")
-    folders = {label: run_dir(out_dir, cell) for label, cell in distinct.items()}
-    pending = sorted((cell for label, cell in distinct.items() if not is_finished(cell, folders[label])),
-                     key=_estimated_cost, reverse=True)
+    for name, cell in zip(names, cells):
+        if distinct.setdefault(name, cell) != cell:
+            raise ValueError(f"two different cells share the folder name {name!r} (the label leaves out "
+                             "lid_speed, max_strain, dt_fraction, ...); give them different seeds, names or out dirs")
+    folders = {name: Path(out_dir) / "runs" / name for name in distinct}
+    pending = [(name, cell) for name, cell in distinct.items() if not is_finished(cell, folders[name])]
+    if not in_order:
+        pending.sort(key=lambda item: _estimated_cost(item[1]), reverse=True)
     if not pending:
         return folders
     engine = engine or preferred_engine()
     if scheduler is not None:
         _run_on_dask(pending, folders, scheduler, engine)
-    elif workers == 1 or len(pending) == 1:
-        for cell in pending:
-            run_one(cell, folders[cell.label], engine)
+        return folders
+    failures = []
+    if workers == 1 or len(pending) == 1:
+        for name, cell in pending:
+            try:
+                run_one(cell, folders[name], engine)
+            except RuntimeError as error:
+                failures.append(str(error))
     else:
         processes = min(workers, len(pending))
         threads = max(1, (os.cpu_count() or 1) // processes)
-        with ProcessPoolExecutor(max_workers=processes) as pool:
-            for future in [pool.submit(run_one, cell, folders[cell.label], engine, threads) for cell in pending]:
-                future.result()
+        # forkserver: a parent that has run the compiled engine holds OpenMP threads, and forking it is unsafe
+        with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("forkserver")) as pool:
+            futures = [pool.submit(run_one, cell, folders[name], engine, threads) for name, cell in pending]
+            for future in futures:
+                try:
+                    future.result()
+                except RuntimeError as error:
+                    failures.append(str(error))
+    if failures:
+        raise RunsStopped("; ".join(failures))
     return folders
 
 
-def _run_on_dask(cells, folders, scheduler: str, engine: str) -> None:
+def _run_on_dask(pending, folders, scheduler: str, engine: str) -> None:
     try:
         from distributed import Client
     except ImportError as error:
         raise ValueError("--scheduler needs dask[distributed] (pip install 'refdem[cluster]')") from error
     with Client(scheduler) as client:
-        futures = [client.submit(run_one, cell, str(folders[cell.label]), engine, pure=False, key=f"refdem-{cell.label}")
-                   for cell in cells]
+        futures = [client.submit(run_one, cell, str(folders[name]), engine, pure=False, key=f"refdem-{name}")
+                   for name, cell in pending]
         client.gather(futures)
 
 

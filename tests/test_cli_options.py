@@ -9,6 +9,7 @@ added without an entry fails :func:`test_every_option_of_every_subcommand_is_che
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import pytest
@@ -80,7 +81,8 @@ def recorders(monkeypatch):
     monkeypatch.setattr(paper_figures.sweep_report, "write", found["sweep_write"])
     for module in figure_modules:
         monkeypatch.setattr(module, "write", found["figure_write"])
-    monkeypatch.setattr(figures_cli, "load_sweep", lambda path: [BiaxialCell(particles=16, seed=int(Path(path).stem[-1]))])
+    monkeypatch.setattr(figures_cli, "read_sweep",
+                        lambda path: figures_cli.Sweep({"run": BiaxialCell(particles=16, seed=int(Path(path).stem[-1]))}))
     return found
 
 
@@ -181,6 +183,7 @@ CELL_OPTION_VALUES = {
     "--seed": ("0", 0),
     "--max-strain": ("0.03", 0.03),
     "--lid-speed": ("0.02", 0.02),
+    "--preparation": ("frictionless", "frictionless"),
 }
 """Each option of the biaxial cell: a value to give and the BiaxialCell field value it must set."""
 
@@ -256,6 +259,7 @@ def figures_call(recorders, *options):
     """Run ``refdem figures``; returns (cells, out_dir, workers, scheduler) of the pool and the configs."""
     assert main(["figures", *options]) == 0
     (cells, out_dir, workers, scheduler, engine), _ = recorders["run_variants"].last
+    cells = list(cells)
     configs = [args[0] for args, _ in recorders["figure_write"].calls]
     return cells, Path(out_dir), workers, scheduler, configs, engine
 
@@ -269,6 +273,12 @@ def check_figures_full(recorders, tmp_path, capsys):
     cells, *_, configs, _ = figures_call(recorders, "--out", str(tmp_path), "--full", "--only", "fig5")
     assert configs[-1]["mode"] == "full"
     assert {cell.particles for cell in cells} == {1400}
+
+
+def check_figures_paper(recorders, tmp_path, capsys):
+    assert main(["figures", "--paper", "--out", str(tmp_path)]) == 0  # writes from finished runs, runs nothing
+    assert "## Runs left" in (tmp_path / "results.md").read_text()
+    refused(["figures", "--paper", "--out", str(tmp_path), "--workers", "2"], "--workers", capsys)
 
 
 def check_figures_out(recorders, tmp_path, capsys, monkeypatch):
@@ -307,6 +317,7 @@ def sweep_call(recorders, *options, sweep="sweep-1.toml"):
     """Run ``refdem sweep``; returns (cells, out_dir, workers, scheduler) of the pool and (cells, out_dir) written."""
     assert main(["sweep", sweep, *options]) == 0
     (cells, out_dir, workers, scheduler, engine), _ = recorders["run_variants"].last
+    cells = list(cells)
     (written_cells, written_dir, _), _ = recorders["sweep_write"].last
     return cells, Path(out_dir), workers, scheduler, written_cells, Path(written_dir), engine
 
@@ -341,6 +352,37 @@ def check_sweep_scheduler(recorders, tmp_path, capsys):
     assert sweep_call(recorders, "--out", str(tmp_path), "--scheduler", "tcp://h:1")[3] == "tcp://h:1"
 
 
+# ---------------------------------------------------------------- conformance
+
+
+def conformance_call(tmp_path, *options, target="refdem.conformance_adapters:overlap_plain"):
+    """Run ``refdem conformance``; returns the JSON report it wrote."""
+    report = tmp_path / "report.json"
+    status = main(["conformance", target, "--report", str(report), *options])
+    return status, json.loads(report.read_text())
+
+
+def check_conformance_target(recorders, tmp_path, capsys):
+    status, report = conformance_call(tmp_path, "--case", "catalogue-shared-edge-squares")
+    assert status == 0 and report["kind"] == "overlap"
+    refused(["conformance", "refdem.no_such_module:f"], "refdem.no_such_module", capsys)
+
+
+def check_conformance_kind(recorders, tmp_path, capsys):
+    status, report = conformance_call(tmp_path, "--kind", "overlap", "--case", "catalogue-shared-edge-squares")
+    assert status == 0 and report["kind"] == "overlap"
+
+
+def check_conformance_case(recorders, tmp_path, capsys):
+    _, report = conformance_call(tmp_path, "--case", "catalogue-shared-edge-squares")
+    assert [outcome["id"] for outcome in report["outcomes"]] == ["catalogue-shared-edge-squares"]
+
+
+def check_conformance_report(recorders, tmp_path, capsys):
+    conformance_call(tmp_path, "--case", "catalogue-shared-edge-squares")
+    assert (tmp_path / "report.json").is_file()
+
+
 CHECKS = {
     ("shapes", "--out"): check_shapes_out,
     ("run", "scene"): check_run_scene,
@@ -360,6 +402,7 @@ CHECKS = {
     ("accuracy", "--engine"): check_accuracy_engine,
     ("figures", "--quick"): check_figures_quick,
     ("figures", "--full"): check_figures_full,
+    ("figures", "--paper"): check_figures_paper,
     ("figures", "--out"): check_figures_out,
     ("figures", "--only"): check_figures_only,
     ("figures", "--seeds"): check_figures_seeds,
@@ -371,6 +414,10 @@ CHECKS = {
     ("sweep", "--workers"): check_sweep_workers,
     ("sweep", "--scheduler"): check_sweep_scheduler,
     ("sweep", "--engine"): check_sweep_engine,
+    ("conformance", "target"): check_conformance_target,
+    ("conformance", "--kind"): check_conformance_kind,
+    ("conformance", "--case"): check_conformance_case,
+    ("conformance", "--report"): check_conformance_report,
 }
 """(subcommand, option or positional name) -> a check that it is honoured, or refused where it does not apply."""
 

@@ -92,3 +92,40 @@ def test_dask_cluster_runs_the_sweep(tmp_path):
         before = compression_mtimes(tmp_path, cells)
         run_variants(cells, tmp_path, scheduler=cluster.scheduler_address)
     assert compression_mtimes(tmp_path, cells) == before
+
+
+def test_named_runs_and_the_report_are_read_in_file_order(tmp_path):
+    from refdem.cli.figures import read_sweep, sweep_text
+
+    runs = {"b-first": BiaxialCell(**TINY, elongation=1.4), "a-second": BiaxialCell(**TINY)}
+    path = tmp_path / "named.toml"
+    path.write_text(sweep_text(runs, "accuracy", comments=("two runs",)))
+    sweep = read_sweep(path)
+    assert sweep.report == "accuracy" and list(sweep.runs) == ["b-first", "a-second"] and sweep.runs == runs
+
+
+@pytest.mark.parametrize("text, message", [
+    ("report = 'nice'\n[[runs]]\nparticles = 16\n", "report must be one of"),
+    ("[[runs]]\nname = 'x'\nparticles = 16\n[[runs]]\nname = 'x'\nparticles = 20\n", "second run named 'x'"),
+    ("[[runs]]\nname = 'a/b'\nparticles = 16\n", "folder name"),
+])
+def test_bad_names_and_reports_are_refused(tmp_path, text, message):
+    from refdem.cli.figures import read_sweep
+
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        read_sweep(path)
+
+
+def test_a_committed_run_without_its_binary_states_is_not_rerun(tmp_path):
+    cell = BiaxialCell(**TINY)
+    folder = run_variants([cell], tmp_path, workers=1)[cell.label]
+    for binary in folder.rglob("*.npz"):  # what a checkout holds: CSVs, scenes, summary
+        binary.unlink()
+    csv = folder / "compression" / "timeseries.csv"
+    before = csv.stat().st_mtime_ns
+    assert is_finished(cell, folder)
+    run_variants([cell], tmp_path, workers=1)
+    assert csv.stat().st_mtime_ns == before
+    assert not is_finished(BiaxialCell(**{**TINY, "max_strain": 0.006}), folder)  # another cell's summary

@@ -13,12 +13,12 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, run_cell
+from refdem.biaxial import PAPER_CELL, PREPARATIONS, QUICK_CELL, BiaxialCell, run_cell
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
 
 CELL_FIELD_OPTIONS = ("particles", "elongation", "constriction", "monomers", "characteristic_length",
-                      "youngs_modulus", "seed", "max_strain", "lid_speed")
+                      "youngs_modulus", "seed", "max_strain", "lid_speed", "preparation")
 """Options of :func:`add_biaxial_arguments` that replace a BiaxialCell field of the same name."""
 CELL_OPTIONS = CELL_FIELD_OPTIONS + ("paper",)
 """Every option of :func:`add_biaxial_arguments` (attribute names)."""
@@ -35,6 +35,8 @@ def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--seed", type=int)
     group.add_argument("--max-strain", type=float, help="stop at this lid strain")
     group.add_argument("--lid-speed", type=float, help="[m/s], paper 0.01")
+    group.add_argument("--preparation", choices=PREPARATIONS,
+                       help="compact the packing with the cell's friction (servo, default) or with mu = 0 (frictionless)")
     group.add_argument("--paper", action="store_true", default=None,
                        help="start from the paper's cell (1400 particles, sample every 1000 steps, "
                             "10 %% strain) instead of the quick cell")

@@ -332,7 +332,7 @@ class Simulation:
         body_torque = np.zeros(model.body_count)
         contacts = result = new_memory = None
         if self._compiled is not None:
-            body_force, body_torque, contacts, result, new_memory, _ = self._compiled.evaluate(
+            body_force, body_torque, contacts, result, new_memory = self._compiled.evaluate(
                 position, angle, velocity, angular_velocity, memory
             )
             if contacts is not None:

@@ -99,7 +99,7 @@ class CompiledEngine:
         servo = model.servo
         self.parameters = np.array([
             law.youngs_modulus, law.damping, law.friction, law.effective_tangential_stiffness,
-            law.tangential_damping, model.dt, np.nan if law.damping_cap is None else law.damping_cap, 0.0,
+            law.tangential_damping, model.dt, np.nan if law.damping_cap is None else law.damping_cap,
             gravity[0], gravity[1], servo.mass if servo is not None else 1.0, scene.max_overlap_fraction,
         ], dtype=np.float64)
         frame = model.body_frame
@@ -141,18 +141,16 @@ class CompiledEngine:
             None when the scene lists no contact effect.
         memory : ContactMemory or None
             The memory after this evaluation (None when the scene keeps none).
-        worst : tuple
-            (ratio, first, second) of the deepest overlap, relative to the smaller monomer.
         """
         mass, inertia, is_free, is_wall, free, driven = self._bodies
         (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
-         worst_ratio, worst) = _timed_first_call(
+         _, _) = _timed_first_call(
             compiled_step.evaluate, np.ascontiguousarray(position, dtype=np.float64), np.ascontiguousarray(angle, dtype=np.float64),
             np.ascontiguousarray(velocity, dtype=np.float64), np.ascontiguousarray(angular_velocity, dtype=np.float64),
             *self._memory_arrays(memory), *self._geometry, mass, is_free, is_wall, self.parameters, self.switches,
         )
         if not self.switches[0]:
-            return body_force, body_torque, None, None, None, (0.0, -1, -1)
+            return body_force, body_torque, None, None, None
         normal = overlap[:, 3:5].copy()
         contacts = Contacts(
             first=first, second=second, area=overlap[:, 0].copy(), centroid=overlap[:, 1:3].copy(), normal=normal,
@@ -168,8 +166,7 @@ class CompiledEngine:
         new_memory = None
         if self.needs_memory:
             new_memory = ContactMemory.remember(first * self.model.monomer_count + second, spring, contacts.area)
-        worst_pair = (float(worst_ratio), int(first[worst]) if worst >= 0 else -1, int(second[worst]) if worst >= 0 else -1)
-        return body_force, body_torque, contacts, result, new_memory, worst_pair
+        return body_force, body_torque, contacts, result, new_memory
 
     def advance(self, state: State):
         """The state one step later, and what went wrong if anything.

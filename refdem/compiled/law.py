@@ -44,8 +44,9 @@ def contact_forces(body_p, body_q, area, normal, gradient, rate_moment, point, r
     spring, previous_area : ndarray, shape (C,)
         Contact memory (zeros for new contacts, or when the scene needs none).
     position, velocity : ndarray, shape (B, 2); angular_velocity, mass : (B,); is_wall : bool (B,)
-    parameters : ndarray, shape (8,)
-        Y [N/m], gamma, mu, k_t [N/m], eta_t, dt [s], damping cap (NaN for none), unused.
+    parameters : ndarray, shape (>= 7,)
+        Y [N/m], gamma, mu, k_t [N/m], eta_t, dt [s], damping cap (NaN for none), then the
+        step's own entries (:mod:`refdem.compiled.step`).
     switches : ndarray of bool, shape (3,)
         damping listed, friction listed, exact area rate.
     body_force : ndarray, shape (B, 2); body_torque : ndarray, shape (B,)

@@ -12,8 +12,8 @@ length, 6 contact memory kept, 7 gravity, 8 pressure servo. A term whose switch 
 never evaluated.
 
 Parameters (``parameters``, float array): 0 Y [N/m], 1 gamma, 2 mu, 3 k_t [N/m], 4 eta_t,
-5 dt [s], 6 damping cap (NaN for none), 7 unused, 8 gravity x, 9 gravity y [m/s²],
-10 servo mass M [kg], 11 ``max_overlap_fraction``.
+5 dt [s], 6 damping cap (NaN for none), 7 gravity x, 8 gravity y [m/s²], 9 servo mass M [kg],
+10 ``max_overlap_fraction``.
 """
 
 from __future__ import annotations
@@ -264,7 +264,7 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
                                     monomer_area, mass, is_free, is_wall, parameters, switches)
     worst_first = first[worst] if worst >= 0 else -1
     worst_second = second[worst] if worst >= 0 else -1
-    if worst_ratio > parameters[11]:
+    if worst_ratio > parameters[10]:
         return (STATUS_RUNAWAY_OVERLAP, position, angle, velocity, angular_velocity, predicted, no_keys,
                 np.zeros(0), np.zeros(0), servo_speed, body_force, len(first), 0, power, worst_ratio, worst_first,
                 worst_second)
@@ -276,8 +276,8 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
         acceleration_x = body_force[body, 0] / mass[body]
         acceleration_y = body_force[body, 1] / mass[body]
         if switches[7]:
-            acceleration_x += parameters[8]
-            acceleration_y += parameters[9]
+            acceleration_x += parameters[7]
+            acceleration_y += parameters[8]
         accelerations = (acceleration_x, acceleration_y, body_torque[body] / inertia[body])
         for axis in range(3):
             delta = accelerations[axis] * half_step_squared - predicted[2, index, axis]
@@ -335,7 +335,7 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
                 gap = extents[0, 0] - extents[1, 1]
             body = servo_body[index]
             load = body_force[body, 0] * servo_direction[index, 0] + body_force[body, 1] * servo_direction[index, 1]
-            new_servo_speed[index] = dt / parameters[10] * (servo_pressure[index] * max(gap, 0.0) + load)
+            new_servo_speed[index] = dt / parameters[9] * (servo_pressure[index] * max(gap, 0.0) + load)
         for index in range(len(servo_body)):
             body = servo_body[index]
             position[body, 0] += new_servo_speed[index] * dt * servo_direction[index, 0]

@@ -28,6 +28,7 @@ import numpy as np
 from refdem import shapes
 from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
+from refdem import observables
 from refdem.runner import run_with_output
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
 from refdem.simulation import Simulation
@@ -222,7 +223,8 @@ def cell_dimensions(simulation: Simulation, thickness: float) -> tuple[float, fl
 
 
 def cell_observer(thickness: float, initial_height: float | None):
-    """Observer adding the cell's strain, stresses and volume to every CSV row."""
+    """Observer adding the cell's strain, stresses and volume to every CSV row, and the
+    observables of the contact network averaged over the cell (:mod:`refdem.observables`)."""
 
     def observe(simulation: Simulation) -> dict:
         width, height = cell_dimensions(simulation, thickness)
@@ -238,6 +240,7 @@ def cell_observer(thickness: float, initial_height: float | None):
         }
         if initial_height is not None:
             row["strain"] = (initial_height - height) / initial_height
+        row.update(observables.observe(simulation, width * height).columns())
         return row
 
     return observe
@@ -288,8 +291,11 @@ def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False) -> dict:
     return prepared
 
 
-def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False):
-    """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
+def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, on_output=None):
+    """Run (or resume) the compression to ``max_strain``; returns the RunResult.
+
+    ``on_output(simulation, rows)`` is called at step 0 and after every CSV row (pictures,
+    ParaView files; see :func:`refdem.runner.run_with_output`)."""
     scene = cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"])
     simulation = Simulation(scene)
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
@@ -298,16 +304,18 @@ def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = 
     observer = cell_observer(thickness, initial_height)
     return run_with_output(
         simulation, out_dir / "compression", steps, resume=True, observers=(observer,), progress=progress,
+        on_output=on_output,
         describe=lambda s: f"compression, strain {(initial_height - cell_dimensions(s, thickness)[1]) / initial_height:.4f}",
     )
 
 
-def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False):
-    """Preparation then compression in ``out_dir``; both resume from what is already there."""
+def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, on_output=None):
+    """Preparation then compression in ``out_dir``; both resume from what is already there.
+    ``on_output`` goes to the compression (:func:`compress`)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     prepared = prepare(cell, out_dir, progress=progress)
-    return compress(cell, out_dir, prepared, progress=progress)
+    return compress(cell, out_dir, prepared, progress=progress, on_output=on_output)
 
 
 def align_on_linear_regime(strain, stress, baseline=0.0, low=0.2, high=0.6):

@@ -150,7 +150,8 @@ def run_with_output(
         Steps between checkpoints; default the scene's ``output.checkpoint_every`` or, when
         that is 0, ten output intervals.
     on_output : callable, optional
-        Called after every CSV write (e.g. to refresh a plot or write a VTK snapshot).
+        Called after every CSV write, the first row at step 0 included (e.g. to refresh a
+        plot or write a VTK snapshot).
     describe : callable, optional
         Extra text for the progress line (e.g. the strain reached).
     stop_when : callable, optional
@@ -182,6 +183,8 @@ def run_with_output(
         )
         rows = [make_row()]
         write_csv(out_dir / "timeseries.csv", rows)
+        if on_output is not None:
+            on_output(simulation, rows)
 
     reporter = None
     if progress:

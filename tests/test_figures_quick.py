@@ -85,13 +85,13 @@ def test_snapshots_vtp_and_animation(tmp_path):
     recorder = SnapshotRecorder(tmp_path / "snapshots")
     run_with_output(simulation, tmp_path / "run", 20, on_output=recorder)
     vtp_files = sorted((tmp_path / "snapshots").glob("step_*.vtp"))
-    assert len(vtp_files) == 4
+    assert len(vtp_files) == 5  # step 0 and every 5 steps
     piece = ElementTree.parse(vtp_files[-1]).getroot().find("PolyData/Piece")
     assert piece.get("NumberOfPolys") == "2"
     gif = write_animation(tmp_path / "snapshots", tmp_path / "run.gif")
     from PIL import Image
 
     with Image.open(gif) as image:
-        assert image.n_frames == 4
+        assert image.n_frames == 5
     png = write_snapshot_png(snapshot(simulation), tmp_path / "final.png")
     assert png.stat().st_size > 0

@@ -24,6 +24,7 @@ CHECKS = (
     "composite_vs_solid",
     "friction",
     "integrator_order",
+    "stress_agreement",
 )
 """Check modules in report order; each has ``run(mode, out_dir, engine) -> list[CheckResult]``.
 A module that does not exist (not written yet) is listed in the report as missing, never as

@@ -49,10 +49,16 @@ def _command_run(arguments) -> int:
     if not steps:
         raise SceneError("give the run length: --steps N or --until SECONDS, or output.steps / output.duration")
     out_dir = Path(arguments.out)
+    on_output = None
+    if arguments.vtk_every:
+        from refdem.paraview import ParaviewSeries
+
+        on_output = ParaviewSeries(out_dir / "paraview", arguments.vtk_every, scene.output.every)
     print(f"[refdem] {arguments.scene}: {len(scene.bodies)} bodies, dt = {simulation.dt:.4g} s "
           f"(T/{simulation.model.contact_time / simulation.dt:.3g}), {steps} steps -> {out_dir}", file=sys.stderr)
     try:
-        result = run_with_output(simulation, out_dir, steps, resume=arguments.resume, progress=not arguments.quiet)
+        result = run_with_output(simulation, out_dir, steps, resume=arguments.resume, progress=not arguments.quiet,
+                                 on_output=on_output)
     except RunInterrupted as interrupted:
         print(f"[refdem] {interrupted}", file=sys.stderr)
         return 130
@@ -80,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--steps", type=_positive_int, default=0, help="number of steps (total)")
     run.add_argument("--until", type=_positive_float, default=0.0, help="simulated time [s]")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--vtk-every", type=_positive_int, default=0, metavar="N",
+                     help="write a ParaView frame every N steps into OUT/paraview (N: a multiple of the output interval)")
     add_biaxial_arguments(run)
     run.set_defaults(handler=_command_run)
     _add_other_commands(commands)

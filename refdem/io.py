@@ -94,16 +94,25 @@ def load_npz(path: str | Path) -> dict:
         return {key: data[key] for key in data.files}
 
 
-def write_vtp(path: str | Path, polygons: list[np.ndarray], cell_data: dict[str, np.ndarray] | None = None) -> Path:
-    """Write polygons as VTK XML PolyData (``.vtp``, ASCII) that ParaView opens.
+def write_vtp(path: str | Path, polygons: list[np.ndarray], cell_data: dict[str, np.ndarray] | None = None,
+              cell_type: str = "polys") -> Path:
+    """Write polygons (or polylines) as VTK XML PolyData (``.vtp``, ASCII) that ParaView opens.
 
     Parameters
     ----------
     polygons : list of ndarray, each (n_k, 2)
-        World vertices of each monomer (z = 0 is added).
-    cell_data : dict of name -> ndarray (K,) or (K, 2)
-        Per-polygon values (e.g. body index, contact force magnitude).
+        World vertices of each monomer, or of each line (z = 0 is added).
+    cell_data : dict of name -> ndarray (K,) or (K, c)
+        Per-cell values (e.g. body index, contact force magnitude; c = 3 for vectors that
+        ParaView should treat as such).
+    cell_type : {"polys", "lines"}
+        Closed polygons or open polylines (e.g. contact segments).
     """
+    if cell_type not in ("polys", "lines"):
+        raise ValueError(f"cell_type must be 'polys' or 'lines', got {cell_type!r}")
+    counts_by_type = {"polys": 0, "lines": 0}
+    counts_by_type[cell_type] = len(polygons)
+    section = {"polys": "Polys", "lines": "Lines"}[cell_type]
     points = np.concatenate(polygons) if polygons else np.zeros((0, 2))
     counts = np.array([len(polygon) for polygon in polygons], dtype=np.int64)
     offsets = np.cumsum(counts)
@@ -112,21 +121,21 @@ def write_vtp(path: str | Path, polygons: list[np.ndarray], cell_data: dict[str,
         '<?xml version="1.0"?>',
         '<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian">',
         "<PolyData>",
-        f'<Piece NumberOfPoints="{len(points)}" NumberOfVerts="0" NumberOfLines="0" '
-        f'NumberOfStrips="0" NumberOfPolys="{len(polygons)}">',
+        f'<Piece NumberOfPoints="{len(points)}" NumberOfVerts="0" NumberOfLines="{counts_by_type["lines"]}" '
+        f'NumberOfStrips="0" NumberOfPolys="{counts_by_type["polys"]}">',
         "<Points>",
         '<DataArray type="Float64" NumberOfComponents="3" format="ascii">',
         " ".join(f"{x!r} {y!r} 0" for x, y in points.tolist()),
         "</DataArray>",
         "</Points>",
-        "<Polys>",
+        f"<{section}>",
         '<DataArray type="Int64" Name="connectivity" format="ascii">',
         " ".join(map(str, connectivity.tolist())),
         "</DataArray>",
         '<DataArray type="Int64" Name="offsets" format="ascii">',
         " ".join(map(str, offsets.tolist())),
         "</DataArray>",
-        "</Polys>",
+        f"</{section}>",
     ]
     if cell_data:
         lines.append("<CellData>")

@@ -100,6 +100,20 @@ class ContactNetwork:
         """(C,) bool: at least one body is a particle."""
         return self.is_particle[self.body_p] | self.is_particle[self.body_q]
 
+    def body_force(self) -> np.ndarray:
+        """(B, 2) vector sum of the contact forces on each body [N]."""
+        bodies = np.concatenate([self.body_q, self.body_p])
+        forces = np.concatenate([self.force, -self.force])
+        size = len(self.position)
+        return np.column_stack([np.bincount(bodies, forces[:, 0], size), np.bincount(bodies, forces[:, 1], size)])
+
+    def body_force_magnitude(self) -> np.ndarray:
+        """(B,) sum of the contact force magnitudes ``Σ_c |f_c|`` on each body [N] (near zero
+        net force in a static packing, but this shows how loaded a body is)."""
+        magnitude = np.linalg.norm(self.force, axis=1)
+        return np.bincount(np.concatenate([self.body_q, self.body_p]), np.concatenate([magnitude, magnitude]),
+                           len(self.position))
+
     def branch_vector(self) -> np.ndarray:
         """``ℓ = r_Q - r_P`` (C, 2) [m]: centres of particles, the contact point for boundaries."""
         anchor_p = np.where(self.is_particle[self.body_p][:, None], self.position[self.body_p], self.point)

@@ -16,6 +16,7 @@ import numpy as np
 
 from refdem.io import load_npz, save_npz, write_figure_png, write_vtp
 from refdem.kinematics import world_polygons
+from refdem.observables import contact_network
 
 WALL_COLOUR = "0.55"
 COLOUR_MAP = "viridis"
@@ -50,26 +51,24 @@ def contact_force_magnitude(simulation) -> np.ndarray:
     The contact springs (tangential memory) are taken from ``simulation.state.memory``,
     so the friction forces are those the next step would start from.
     """
-    model = simulation.model
-    evaluation = simulation.contact_evaluation()
-    magnitude = np.zeros(model.body_count)
-    if evaluation.contacts is None or evaluation.contacts.count == 0:
-        return magnitude
-    contacts = evaluation.contacts
-    force = np.linalg.norm(evaluation.result.force, axis=1)
-    np.add.at(magnitude, model.monomer_body[contacts.first], force)
-    np.add.at(magnitude, model.monomer_body[contacts.second], force)
-    return magnitude
+    return contact_network(simulation).body_force_magnitude()
 
 
-def snapshot(simulation) -> Snapshot:
-    """The current state of ``simulation`` as a :class:`Snapshot`."""
+def monomer_polygons(simulation) -> list[np.ndarray]:
+    """World vertices (n_m, 2) of every monomer of ``simulation`` now [m]."""
     model, state = simulation.model, simulation.state
     world = world_polygons(model.body_frame, model.monomer_body, state.position, state.angle)
-    polygons = [np.column_stack([world.x[: world.count[m], m], world.y[: world.count[m], m]])
-                for m in range(model.monomer_count)]
-    return Snapshot(polygons, np.asarray(model.monomer_body), np.asarray(model.is_wall),
-                    contact_force_magnitude(simulation), float(state.time))
+    return [np.column_stack([world.x[: world.count[m], m], world.y[: world.count[m], m]])
+            for m in range(model.monomer_count)]
+
+
+def snapshot(simulation, network=None) -> Snapshot:
+    """The current state of ``simulation`` as a :class:`Snapshot` (``network``: its
+    :func:`~refdem.observables.contact_network` if already evaluated)."""
+    model, state = simulation.model, simulation.state
+    network = network or contact_network(simulation)
+    return Snapshot(monomer_polygons(simulation), np.asarray(model.monomer_body), np.asarray(model.is_wall),
+                    network.body_force_magnitude(), float(state.time))
 
 
 def draw_snapshot(shot: Snapshot, ax, force_limit: float | None = None, view=None):

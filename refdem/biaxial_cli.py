@@ -13,6 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell, run_cell
+from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
 
@@ -31,6 +32,8 @@ def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--seed", type=int)
     group.add_argument("--max-strain", type=float, help="stop at this lid strain")
     group.add_argument("--lid-speed", type=float, help="[m/s], paper 0.01")
+    group.add_argument("--animate", action="store_true",
+                       help="also write compression.gif (particles coloured by contact force)")
     group.add_argument("--paper", action="store_true",
                        help="start from the paper's cell (1400 particles, sample every 1000 steps, "
                             "10 %% strain) instead of the quick cell")
@@ -86,11 +89,16 @@ def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:
     cell = cell_from_arguments(arguments, base)
     out_dir = Path(arguments.out)
     print(f"[refdem] biaxial cell {cell.label} -> {out_dir}", file=sys.stderr)
+    animate = getattr(arguments, "animate", False)
+    recorder = CompressionRecorder(out_dir / "compression", cell.max_strain, cell.output_every,
+                                   getattr(arguments, "vtk_every", 0), animate)
     try:
-        result = run_cell(cell, out_dir, progress=not arguments.quiet)
+        result = run_cell(cell, out_dir, progress=not arguments.quiet, on_output=recorder)
     except RunInterrupted as interrupted:
         print(f"[refdem] {interrupted}", file=sys.stderr)
         return 130
-    png = plot_stress_strain(result.out_dir / "timeseries.csv", out_dir / "stress_strain.png", cell.label)
-    print(f"[refdem] wrote {result.out_dir / 'timeseries.csv'} and {png}", file=sys.stderr)
+    pictures = [plot_stress_strain(result.out_dir / "timeseries.csv", out_dir / "stress_strain.png", cell.label)]
+    pictures += write_run_pictures(result.out_dir, out_dir, cell.label, animate)
+    print(f"[refdem] wrote {result.out_dir / 'timeseries.csv'} and " + ", ".join(path.name for path in pictures),
+          file=sys.stderr)
     return 0

@@ -163,8 +163,11 @@ def load_snapshot(path: str | Path) -> Snapshot:
                     arrays["force_magnitude"], float(arrays["time"]))
 
 
-def write_animation(folder: str | Path, path: str | Path, fps: int = 10) -> Path:
-    """Animated GIF of the snapshots ``folder/step_*.npz`` in step order (one colour scale)."""
+def write_animation(folder: str | Path, path: str | Path, fps: int = 10, title=None) -> Path:
+    """Animated GIF of the snapshots ``folder/step_*.npz`` in step order (one colour scale).
+
+    ``title(step, shot) -> str`` gives each frame's title (default: the time).
+    """
     from matplotlib.animation import PillowWriter
     from matplotlib.figure import Figure
 
@@ -185,9 +188,10 @@ def write_animation(folder: str | Path, path: str | Path, fps: int = 10) -> Path
     path.parent.mkdir(parents=True, exist_ok=True)
     writer = PillowWriter(fps=fps)
     with writer.saving(figure, str(path), dpi=80):
-        for shot in shots:
+        for file, shot in zip(files, shots):
             ax.clear()
             draw_snapshot(shot, ax, force_limit=limit, view=view)
-            ax.set_title(f"t = {shot.time:.4g} s", fontsize=9)
+            step = int(file.stem.split("_")[1])
+            ax.set_title(title(step, shot) if title else f"t = {shot.time:.4g} s", fontsize=9)
             writer.grab_frame()
     return path

@@ -39,8 +39,8 @@ Quick: a 40-particle cell to 4 % strain; full: 400 particles at the paper's lid 
 
 from __future__ import annotations
 
+import shutil
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -138,9 +138,7 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
     start = time.perf_counter()
     cell = CELLS[mode]
     folder = Path(out_dir) / "stress_agreement" / cell.label
-    if (folder / "compression").exists():  # a new run, not a resumed one: every sample is recorded
-        import shutil
-
+    if folder.exists():  # a new run, not a resumed one: every sample is recorded
         shutil.rmtree(folder)
     terms = compress_and_record(cell, folder)
     seconds = time.perf_counter() - start

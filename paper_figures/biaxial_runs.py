@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from refdem.biaxial import BiaxialCell, align_on_linear_regime, cell_scene, run_cell
+from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.runner import load_checkpoint
 from refdem.simulation import Simulation, SimulationError
@@ -73,8 +74,11 @@ def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
     return strain is not None and len(strain) > 0 and strain[-1] >= cell.max_strain * (1 - FINISHED_STRAIN_TOLERANCE)
 
 
-def run_one(cell: BiaxialCell, folder: str | Path) -> str:
+def run_one(cell: BiaxialCell, folder: str | Path, animate: bool = False) -> str:
     """Run (or resume) one variant in ``folder`` unless it is finished; returns the folder.
+
+    A run that was (re)started also writes its pictures into ``folder``
+    (:func:`refdem.biaxial_pictures.write_run_pictures`; ``compression.gif`` with ``animate``).
 
     Raises
     ------
@@ -84,10 +88,12 @@ def run_one(cell: BiaxialCell, folder: str | Path) -> str:
     """
     folder = Path(folder)
     if not is_finished(cell, folder):
+        recorder = CompressionRecorder(folder / "compression", cell.max_strain, cell.output_every, animate=animate)
         try:
-            run_cell(cell, folder)
+            run_cell(cell, folder, on_output=recorder)
         except SimulationError as error:
             raise RuntimeError(f"variant {cell.label} stopped: {error} (state in {folder})") from None
+        write_run_pictures(folder / "compression", folder, cell.label, animate)
     return str(folder)
 
 
@@ -96,7 +102,8 @@ def _estimated_cost(cell: BiaxialCell) -> float:
     return cell.monomers * cell.particles * math.sqrt(cell.youngs_modulus) / cell.dt_fraction
 
 
-def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None) -> dict[str, Path]:
+def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None,
+                 animate=frozenset()) -> dict[str, Path]:
     """Run every distinct cell of ``cells`` in ``out_dir/runs/<label>``.
 
     Parameters
@@ -106,6 +113,8 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         Local processes (ignored with ``scheduler``).
     scheduler : str, optional
         Address of a Dask scheduler (``"tcp://HOST:PORT"``); needs ``dask[distributed]``.
+    animate : set of str
+        Labels of the cells whose runs also record ``compression.gif``.
 
     Returns
     -------
@@ -130,24 +139,26 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
     if not pending:
         return folders
     if scheduler is not None:
-        _run_on_dask(pending, folders, scheduler)
+        _run_on_dask(pending, folders, scheduler, animate)
     elif workers == 1 or len(pending) == 1:
         for cell in pending:
-            run_one(cell, folders[cell.label])
+            run_one(cell, folders[cell.label], cell.label in animate)
     else:
         with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
-            for future in [pool.submit(run_one, cell, folders[cell.label]) for cell in pending]:
+            for future in [pool.submit(run_one, cell, folders[cell.label], cell.label in animate)
+                           for cell in pending]:
                 future.result()
     return folders
 
 
-def _run_on_dask(cells, folders, scheduler: str) -> None:
+def _run_on_dask(cells, folders, scheduler: str, animate) -> None:
     try:
         from distributed import Client
     except ImportError as error:
         raise ValueError("--scheduler needs dask[distributed] (pip install 'refdem[cluster]')") from error
     with Client(scheduler) as client:
-        futures = [client.submit(run_one, cell, str(folders[cell.label]), pure=False, key=f"refdem-{cell.label}")
+        futures = [client.submit(run_one, cell, str(folders[cell.label]), cell.label in animate, pure=False,
+                                 key=f"refdem-{cell.label}")
                    for cell in cells]
         client.gather(futures)
 

@@ -5,9 +5,11 @@ The run shown is the c-30 %, elongation 1.0 variant of Fig. 10 (shared, not reru
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-from paper_figures.biaxial_runs import base_cell, config_settings, final_simulation, run_variants, variant
+from paper_figures.biaxial_runs import base_cell, config_settings, final_simulation, run_dir, run_variants, variant
+from refdem.biaxial_pictures import FRAMES_FOLDER, write_compression_gif
 from refdem.render import Snapshot, draw_snapshot, snapshot, write_snapshot_png
 
 PANEL_COUNT = 1
@@ -33,7 +35,18 @@ def plot(data: Snapshot, ax) -> None:
 
 
 def write(config: dict | None = None) -> list[Path]:
+    """``fig5_cell.png``, and ``fig5_compression.gif`` when the run recorded its frames (runs
+    started by ``refdem figures`` do)."""
     settings = config_settings(config)
     data = compute(settings)
-    return [write_snapshot_png(data, Path(settings["out_dir"]) / "fig5_cell.png",
-                               f"Fig. 5: compression cell at t = {data.time:.3g} s")]
+    written = [write_snapshot_png(data, Path(settings["out_dir"]) / "fig5_cell.png",
+                                  f"Fig. 5: compression cell at t = {data.time:.3g} s")]
+    (cell,) = variants(base_cell(settings["mode"])).values()
+    compression = run_dir(settings["out_dir"], cell) / "compression"
+    if (compression / FRAMES_FOLDER).is_dir():
+        written.append(write_compression_gif(compression, Path(settings["out_dir"]) / "fig5_compression.gif",
+                                             "Fig. 5 cell, c-30 %, elongation 1.0"))
+    else:
+        print(f"[refdem] no animation frames in {compression} (a run from before they were recorded); "
+              "fig5_compression.gif not written", file=sys.stderr)
+    return written

@@ -19,6 +19,7 @@ Files (in the run folder ``DIR``; the recorder's data in ``DIR/compression``):
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -308,14 +309,19 @@ def write_run_pictures(compression_folder: str | Path, out_dir: str | Path, titl
                        animate: bool = False) -> list[Path]:
     """Every picture of a recorded compression into ``out_dir``; returns the files."""
     compression_folder, out_dir = Path(compression_folder), Path(out_dir)
-    moments = load_moments(compression_folder)
-    written = [
-        write_observables_png(compression_folder / "timeseries.csv", out_dir / "observables.png", title),
-        write_force_chains_png(moments, out_dir / "force_chains.png", title),
-        write_rose_png({moment: moments[moment] for moment in ("start", "peak")}, out_dir / "contact_normals.png",
-                       title),
-        write_force_distribution_png(moments, out_dir / "force_distribution.png", title),
-    ]
+    written = [write_observables_png(compression_folder / "timeseries.csv", out_dir / "observables.png", title)]
+    missing = [moment for moment in MOMENTS if not (compression_folder / NETWORK_FILE.format(moment)).exists()]
+    if missing:
+        print(f"[refdem] {compression_folder} has no recorded network at the {', '.join(missing)} (a run resumed "
+              "from one that did not record it): no force-chain, rose and distribution pictures", file=sys.stderr)
+    else:
+        moments = load_moments(compression_folder)
+        written += [
+            write_force_chains_png(moments, out_dir / "force_chains.png", title),
+            write_rose_png({moment: moments[moment] for moment in ("start", "peak")},
+                           out_dir / "contact_normals.png", title),
+            write_force_distribution_png(moments, out_dir / "force_distribution.png", title),
+        ]
     if animate:
         written.append(write_compression_gif(compression_folder, out_dir / "compression.gif", title))
     return written

@@ -57,6 +57,8 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
                 seeds: tuple[int, ...] | None = None) -> list[Path]:
     """Run all variants of ``names`` in one pool, then write each figure; returns the files.
 
+    The run of Fig. 5 also records its compression as an animation (``fig5_compression.gif``).
+
     ``seeds`` (default: the base cell's seed) are the seeds of the results table; the
     figures show the base cell's seed.
     """
@@ -68,7 +70,8 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     base = base_cell(mode)
     seeds = tuple(seeds or (base.seed,))
     cells = [cell for name in names for cell in _variants_of(name, base, seeds)]
-    run_variants(cells, out_dir, workers, scheduler)
+    animate = {cell.label for cell in _figure_module("fig5").variants(base).values()} if "fig5" in names else set()
+    run_variants(cells, out_dir, workers, scheduler, animate)
     config = {"mode": mode, "out_dir": str(out_dir), "workers": workers, "scheduler": scheduler, "seeds": seeds}
     written = []
     for name in names:

@@ -26,7 +26,7 @@ ROUNDS = 3
 
 
 def test_observables_at_output_steps(benchmark):
-    simulations = {"without": Simulation(packed_scene(PARTICLE_COUNT)), "with": Simulation(packed_scene(PARTICLE_COUNT))}
+    simulations = {key: Simulation(packed_scene(PARTICLE_COUNT)) for key in ("without", "with")}
     per_step = {key: [] for key in simulations}
     observation_seconds = []
     for _ in range(ROUNDS):

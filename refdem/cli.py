@@ -87,7 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--until", type=_positive_float, default=0.0, help="simulated time [s]")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--vtk-every", type=_positive_int, default=0, metavar="N",
-                     help="write a ParaView frame every N steps into OUT/paraview (N: a multiple of the output interval)")
+                     help="write a ParaView frame every N steps into OUT/paraview (a multiple of the output "
+                          "interval; docs/paraview.md)")
     add_biaxial_arguments(run)
     run.set_defaults(handler=_command_run)
     _add_other_commands(commands)

@@ -47,7 +47,6 @@ import numpy as np
 
 from refdem import shapes
 from refdem.biaxial import WALL_THICKNESS_FACTOR, BiaxialCell, run_cell
-from refdem.io import read_csv
 from refdem.observables import contact_network, love_weber_stress
 from verification import core
 

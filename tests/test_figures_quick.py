@@ -26,6 +26,7 @@ from refdem.simulation import Simulation
 EXPECTED_FILES = (
     "fig5_cell.png", "fig7_elongation.png", "fig9_composite.png", "fig10_constriction_e1.png",
     "fig11_constriction_e1.4.png", "fig12_constriction_e1.8.png", "fig_y_quarter.png", "results.md",
+    "fig5_compression.gif",
 )
 
 

@@ -120,21 +120,25 @@ def test_force_weighted_fabric_weights_each_normal_by_its_force():
 def test_love_weber_stress_equals_the_boundary_moment_plus_the_body_forces():
     # Summing the moment of the contact forces over every particle, the particle-particle
     # points cancel: V σ = Σ_wall contacts F_wall ⊗ x_c + Σ_p m_p (a_p - g) ⊗ x_p, with F_wall
-    # the force on the wall. A settling pile (gravity, damping, friction) tests it off
-    # equilibrium.
+    # the force on the wall. Three dodecagons set up overlapping the floor, the side walls,
+    # each other and a two-monomer cluster, 20 steps in (gravity, damping, friction): far
+    # from equilibrium; the cluster's branch vectors start at its centre of mass.
     from verification.core import body, scene
 
-    bodies = [body(f"p{index}", {"dodecagon": [0.0055, 0.0045]},
-                   (0.0105 * (index % 3) + 0.002 * (index // 3), 0.0095 * (index // 3) + 0.005), angle=0.4 * index)
-              for index in range(9)]
+    bodies = [body(f"p{index}", {"dodecagon": [0.0055, 0.0045]}, (0.0105 * index, 0.0044)) for index in range(3)]
+    square = [[0.0, 0.0], [0.008, 0.0], [0.008, 0.008], [0.0, 0.008]]
+    bodies.append(body("cluster", {"monomers": [square, [[x + 0.008, y] for x, y in square]]}, (0.0105, 0.0127),
+                       angle=0.05))
     bodies += [body("floor", {"rectangle": [0.1, 0.02]}, (0.01, -0.01), kind="fixed", wall=True),
-               body("left", {"rectangle": [0.02, 0.1]}, (-0.016, 0.05), kind="fixed", wall=True),
-               body("right", {"rectangle": [0.02, 0.1]}, (0.038, 0.05), kind="fixed", wall=True)]
+               body("left", {"rectangle": [0.02, 0.1]}, (-0.0154, 0.05), kind="fixed", wall=True),
+               body("right", {"rectangle": [0.02, 0.1]}, (0.0363, 0.05), kind="fixed", wall=True)]
     simulation = Simulation(scene(bodies, ["gravity", "normal_elastic", "normal_damping", "friction", "walls"],
                                   damping=0.3, friction=0.6))
-    simulation.run(until=0.15)
+    simulation.run(steps=20)
     network = contact_network(simulation)
     assert network.between_particles.sum() >= 3 and (~network.between_particles).sum() >= 2
+    assert 3 in network.body_p or 3 in network.body_q  # the cluster touches
+    assert np.abs(network.tangential_force).max() > 0  # friction springs have built up
     wall_p = ~network.is_particle[network.body_p]
     wall_q = ~network.is_particle[network.body_q]
     force_on_wall = np.where(wall_q[:, None], network.force, -network.force)[wall_p | wall_q]

@@ -167,6 +167,13 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
                                                            ("lever_x", "inertia_x", "sampling_x")],
         "max |residual y| / syy": float(np.max(np.abs(residual_y) / terms["syy"])),
         "max |residual x| / sxx": float(np.max(np.abs(residual_x) / terms["sxx"])),
+        # the compression starts with the friction springs at zero: the first sample is a transient
+        "after the first sample: max |residual y| / sigma3": worst(residual_y[1:]),
+        "after the first sample: max |residual x| / sigma3": worst(residual_x[1:]),
+        "after the first sample: max bound y / sigma3": worst(bound_y[1:]),
+        "after the first sample: max bound x / sigma3": worst(bound_x[1:]),
+        "samples (strain, residual y, bound y, residual x, bound x) / sigma3": np.column_stack([
+            terms["strain"], residual_y / side, bound_y / side, residual_x / side, bound_x / side]),
     }
     figure = _plot(terms, expected_y=terms["sigma1"] + terms["gravity"] + terms["side_shear"], bound_y=bound_y,
                    expected_x=terms["sigma3"] + terms["floor_lid_shear"], bound_x=bound_x, cell=cell, out_dir=out_dir)
@@ -196,5 +203,9 @@ def _plot(terms, expected_y, bound_y, expected_x, bound_x, cell, out_dir) -> Pat
     axis_x.plot(strain, terms["sxx"], color="black", linewidth=1, label="σ_xx (Love–Weber)")
     axis_x.set_ylabel("stress [N/m]")
     axis_x.set_xlabel("strain ε1 [%]")
+    for axis, curves in ((axis_y, (terms["sigma1"], terms["syy"])), (axis_x, (terms["sigma3"], terms["sxx"]))):
+        low, high = min(curve.min() for curve in curves), max(curve.max() for curve in curves)
+        margin = 0.15 * (high - low) + 0.02 * high
+        axis.set_ylim(low - margin, high + margin)  # the band of a transient may leave the frame
     axis_x.legend(fontsize=7)
     return core.save_figure(figure, out_dir, "stress_agreement.png")

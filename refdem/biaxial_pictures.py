@@ -194,9 +194,15 @@ def _pair_lines(picture: NetworkPicture):
     return np.stack([picture.start[first], picture.end[first]], axis=1), force
 
 
-def draw_force_chains(picture: NetworkPicture, ax, largest_force: float) -> None:
+def _particle_bounds(picture: NetworkPicture) -> tuple[np.ndarray, np.ndarray]:
+    """Lower-left and upper-right corners (2,) of the particles' outlines [m]."""
+    points = np.concatenate([polygon for polygon, wall in zip(picture.polygons, picture.monomer_is_wall) if not wall])
+    return points.min(axis=0), points.max(axis=0)
+
+
+def draw_force_chains(picture: NetworkPicture, ax, largest_force: float, view) -> None:
     """Contact lines (width ∝ normal force, ``largest_force`` at ``WIDEST_LINE``) over faint
-    particle outlines and light walls."""
+    particle outlines and light walls; ``view`` = (lower (2,), upper (2,)) corners [m]."""
     from matplotlib.collections import LineCollection, PolyCollection
 
     walls = [polygon for polygon, wall in zip(picture.polygons, picture.monomer_is_wall) if wall]
@@ -206,8 +212,7 @@ def draw_force_chains(picture: NetworkPicture, ax, largest_force: float) -> None
     segments, force = _pair_lines(picture)
     ax.add_collection(LineCollection(segments, linewidths=WIDEST_LINE * force / largest_force, colors=CHAIN_COLOUR,
                                      capstyle="round"))
-    points = np.concatenate(particles)
-    lower, upper = points.min(axis=0), points.max(axis=0)
+    lower, upper = view
     margin = 0.04 * float(np.max(upper - lower))
     ax.set_xlim(lower[0] - margin, upper[0] + margin)
     ax.set_ylim(lower[1] - margin, upper[1] + margin)
@@ -226,9 +231,11 @@ def write_force_chains_png(pictures: dict[str, NetworkPicture], png_path: str | 
     from matplotlib.figure import Figure
 
     largest = max(float(_pair_lines(picture)[1].max(initial=0.0)) for picture in pictures.values()) or 1.0
+    bounds = [_particle_bounds(picture) for picture in pictures.values()]
+    view = (np.min([lower for lower, _ in bounds], axis=0), np.max([upper for _, upper in bounds], axis=0))
     figure = Figure(figsize=(4.2 * len(pictures), 4.8), layout="constrained")
     for ax, (moment, picture) in zip(np.atleast_1d(figure.subplots(1, len(pictures))), pictures.items()):
-        draw_force_chains(picture, ax, largest)
+        draw_force_chains(picture, ax, largest, view)
         ax.set_title(f"{moment}: ε1 = {100 * picture.strain:.2f} %", fontsize=9)
     figure.suptitle(f"{title}: line width ∝ normal force (widest {largest:.3g} N)", fontsize=9)
     return write_figure_png(png_path, figure)
@@ -241,6 +248,7 @@ def write_rose_png(pictures: dict[str, NetworkPicture], png_path: str | Path, ti
     """Rose diagrams of the particle–particle contact normals (each normal n counted as n
     and -n): bars the share of contacts per direction, line the share of normal force."""
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     figure = Figure(figsize=(4.2 * len(pictures), 4.6), layout="constrained")
     axes = [figure.add_subplot(1, len(pictures), index + 1, projection="polar") for index in range(len(pictures))]
@@ -261,6 +269,8 @@ def write_rose_png(pictures: dict[str, NetworkPicture], png_path: str | Path, ti
         _, anisotropy, direction = fabric(normal)
         ax.set_title(f"{moment}: ε1 = {100 * picture.strain:.2f} %\na = {anisotropy:.3f} at {direction:.0f}°",
                      fontsize=9)
+        ax.yaxis.set_major_locator(MaxNLocator(3))  # few radial labels: they share the plot with the bars
+        ax.set_rlabel_position(67.5)
         ax.tick_params(labelsize=7)
     axes[-1].legend(fontsize=7, loc="lower right", bbox_to_anchor=(1.15, -0.12))
     figure.suptitle(f"{title}: contact-normal directions (share per {360 / ROSE_BINS:.0f}° bin)", fontsize=9)
@@ -280,9 +290,11 @@ def write_force_distribution_png(pictures: dict[str, NetworkPicture], png_path: 
         ratios[moment] = force / force.mean() if len(force) and force.mean() > 0 else np.zeros(0)
     largest = max(float(ratio.max(initial=1.0)) for ratio in ratios.values())
     edges = np.linspace(0.0, math.ceil(largest * 4) / 4, max(8, math.ceil(largest * 4)) + 1)
+    styles = {"start": dict(linewidth=1.2), "peak": dict(linewidth=3.0, alpha=0.6), "end": dict(linewidth=1.2)}
     for moment, ratio in ratios.items():
         density, _ = np.histogram(ratio, edges, density=True)
-        ax.stairs(np.where(density > 0, density, np.nan), edges, label=f"{moment} ({len(ratio)} contacts)")
+        ax.stairs(np.where(density > 0, density, np.nan), edges, label=f"{moment} ({len(ratio)} contacts)",
+                  **styles.get(moment, {}))
     densities = [value for ratio in ratios.values() for value in np.histogram(ratio, edges, density=True)[0]
                  if value > 0]
     ax.set_yscale("log")

@@ -39,7 +39,7 @@ Quick: a 40-particle cell to 4 % strain; full: 400 particles at the paper's lid 
 
 from __future__ import annotations
 
-import shutil
+import tempfile
 import time
 from pathlib import Path
 
@@ -136,10 +136,8 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
     core.check_mode(mode)
     start = time.perf_counter()
     cell = CELLS[mode]
-    folder = Path(out_dir) / "stress_agreement" / cell.label
-    if folder.exists():  # a new run, not a resumed one: every sample is recorded
-        shutil.rmtree(folder)
-    terms = compress_and_record(cell, folder)
+    with tempfile.TemporaryDirectory(prefix="refdem-stress-agreement-") as folder:  # a fresh run, no files kept
+        terms = compress_and_record(cell, Path(folder))
     seconds = time.perf_counter() - start
     bound_y = terms["lever_y"] + terms["inertia_y"] + terms["sampling_y"]
     bound_x = terms["lever_x"] + terms["inertia_x"] + terms["sampling_x"]

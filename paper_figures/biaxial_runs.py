@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, cell_scene, run_cell
+from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.metrics import align_on_linear_regime
 from refdem.run_summary import read_summary
@@ -85,8 +86,12 @@ def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
     return strain is not None and len(strain) > 0 and strain[-1] >= cell.max_strain * (1 - FINISHED_STRAIN_TOLERANCE)
 
 
-def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, threads: int | None = None) -> str:
+def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, threads: int | None = None,
+            animate: bool = False) -> str:
     """Run (or resume) one variant in ``folder`` unless it is finished; returns the folder.
+
+    A run that was (re)started also writes its pictures into ``folder``
+    (:func:`refdem.biaxial_pictures.write_run_pictures`; ``compression.gif`` with ``animate``).
 
     Raises
     ------
@@ -100,10 +105,12 @@ def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, th
 
         set_threads(threads)
     if not is_finished(cell, folder):
+        recorder = CompressionRecorder(folder / "compression", cell.max_strain, cell.output_every, animate=animate)
         try:
-            run_cell(cell, folder, engine=engine)
+            run_cell(cell, folder, engine=engine, on_output=recorder)
         except SimulationError as error:
             raise RuntimeError(f"variant {cell.label} stopped: {error} (state in {folder})") from None
+        write_run_pictures(folder / "compression", folder, cell.label, animate)
     return str(folder)
 
 
@@ -117,7 +124,8 @@ class RunsStopped(RuntimeError):
 
 
 def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | None = None,
-                 engine: str | None = None, names=None, in_order: bool = False) -> dict[str, Path]:
+                 engine: str | None = None, names=None, in_order: bool = False,
+                 animate=frozenset()) -> dict[str, Path]:
     """Run every distinct cell of ``cells`` in ``out_dir/runs/<name>``.
 
     Parameters
@@ -133,6 +141,8 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         Folder name of each cell (default: its ``label``).
     in_order : bool
         Start the runs in the given order (a priority order); by default the longest first.
+    animate : set of str
+        Labels of the cells whose runs also record ``compression.gif``.
 
     Returns
     -------
@@ -163,13 +173,13 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         return folders
     engine = engine or preferred_engine()
     if scheduler is not None:
-        _run_on_dask(pending, folders, scheduler, engine)
+        _run_on_dask(pending, folders, scheduler, engine, animate)
         return folders
     failures = []
     if workers == 1 or len(pending) == 1:
         for name, cell in pending:
             try:
-                run_one(cell, folders[name], engine)
+                run_one(cell, folders[name], engine, animate=cell.label in animate)
             except RuntimeError as error:
                 failures.append(str(error))
     else:
@@ -177,7 +187,8 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         threads = max(1, (os.cpu_count() or 1) // processes)
         # forkserver: a parent that has run the compiled engine holds OpenMP threads, and forking it is unsafe
         with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("forkserver")) as pool:
-            futures = [pool.submit(run_one, cell, folders[name], engine, threads) for name, cell in pending]
+            futures = [pool.submit(run_one, cell, folders[name], engine, threads, cell.label in animate)
+                       for name, cell in pending]
             for future in futures:
                 try:
                     future.result()
@@ -188,13 +199,14 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
     return folders
 
 
-def _run_on_dask(pending, folders, scheduler: str, engine: str) -> None:
+def _run_on_dask(pending, folders, scheduler: str, engine: str, animate) -> None:
     try:
         from distributed import Client
     except ImportError as error:
         raise ValueError("--scheduler needs dask[distributed] (pip install 'refdem[cluster]')") from error
     with Client(scheduler) as client:
-        futures = [client.submit(run_one, cell, str(folders[name]), engine, pure=False, key=f"refdem-{name}")
+        futures = [client.submit(run_one, cell, str(folders[name]), engine, None, cell.label in animate, pure=False,
+                                 key=f"refdem-{name}")
                    for name, cell in pending]
         client.gather(futures)
 

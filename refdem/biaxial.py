@@ -33,6 +33,7 @@ from refdem import paper_defaults, shapes
 from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
 from refdem.run_summary import write_summary
+from refdem import observables
 from refdem.runner import run_with_output
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
 from refdem.simulation import Simulation, SimulationError, preferred_engine
@@ -263,7 +264,8 @@ def cell_dimensions(simulation: Simulation, thickness: float) -> tuple[float, fl
 
 
 def cell_observer(thickness: float, initial_height: float | None):
-    """Observer adding the cell's strain, stresses and volume to every CSV row."""
+    """Observer adding the cell's strain, stresses and volume to every CSV row, and the
+    observables of the contact network averaged over the cell (:mod:`refdem.observables`)."""
 
     def observe(simulation: Simulation) -> dict:
         width, height = cell_dimensions(simulation, thickness)
@@ -279,6 +281,7 @@ def cell_observer(thickness: float, initial_height: float | None):
         }
         if initial_height is not None:
             row["strain"] = (initial_height - height) / initial_height
+        row.update(observables.observe(simulation, width * height).columns())
         return row
 
     return observe
@@ -386,8 +389,12 @@ def solid_area(cell: BiaxialCell) -> float:
     return float(sum(template.area for template in _particle_templates(cell)[0]))
 
 
-def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str | None = None):
-    """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
+def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str | None = None,
+             on_output=None):
+    """Run (or resume) the compression to ``max_strain``; returns the RunResult.
+
+    ``on_output(simulation, rows)`` is called at step 0 and after every CSV row (pictures,
+    ParaView files; see :func:`refdem.runner.run_with_output`)."""
     simulation = compression_simulation(cell, prepared, engine)
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
     initial_height = prepared_dimensions(prepared)[1]
@@ -395,11 +402,13 @@ def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = 
     observer = cell_observer(thickness, initial_height)
     return run_with_output(
         simulation, out_dir / "compression", steps, resume=True, observers=(observer,), progress=progress,
+        on_output=on_output,
         describe=lambda s: f"compression, strain {(initial_height - cell_dimensions(s, thickness)[1]) / initial_height:.4f}",
     )
 
 
-def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str | None = None):
+def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str | None = None,
+             on_output=None):
     """Preparation then compression in ``out_dir``, then ``summary.json``; both phases resume
     from what is already there.
 
@@ -409,7 +418,7 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, eng
     through) gets a summary of what it reached, with the reason, before the error is raised
     again: the run counts as done and is not repeated. ``engine`` (default
     :func:`refdem.simulation.preferred_engine`) must be the one that wrote any checkpoint
-    being resumed.
+    being resumed. ``on_output`` goes to the compression (:func:`compress`).
     """
     engine = engine or preferred_engine()
     out_dir = Path(out_dir)
@@ -417,7 +426,7 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, eng
     prepared = prepare(cell, out_dir, progress=progress, engine=engine)
     wall_started, cpu_started = time.perf_counter(), time.process_time()
     try:
-        result = compress(cell, out_dir, prepared, progress=progress, engine=engine)
+        result = compress(cell, out_dir, prepared, progress=progress, engine=engine, on_output=on_output)
     except SimulationError as error:
         write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
                       (time.perf_counter() - wall_started, time.process_time() - cpu_started), str(error))

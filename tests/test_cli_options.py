@@ -62,8 +62,10 @@ def recorders(monkeypatch):
     figure_modules = [figures_cli._figure_module(name) for name in figures_cli.FIGURE_MODULES]
     found = {
         "run_with_output": Recorder(run_with_output),
-        "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None: runner.RunResult(Path(out_dir), [], 0, 0.0)),
+        "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None, on_output=None:
+                             runner.RunResult(Path(out_dir), [], 0, 0.0)),
         "plot_stress_strain": Recorder(lambda csv, png, title: png),
+        "write_run_pictures": Recorder([]),
         "write_shape_figures": Recorder([]),
         "run_suite": Recorder([]),
         "run_study": Recorder("summary"),
@@ -74,6 +76,7 @@ def recorders(monkeypatch):
     monkeypatch.setattr(runner, "run_with_output", found["run_with_output"])
     monkeypatch.setattr(biaxial_cli, "run_cell", found["run_cell"])
     monkeypatch.setattr(biaxial_cli, "plot_stress_strain", found["plot_stress_strain"])
+    monkeypatch.setattr(biaxial_cli, "write_run_pictures", found["write_run_pictures"])
     monkeypatch.setattr(paper_figures.shape_figures, "write_shape_figures", found["write_shape_figures"])
     monkeypatch.setattr(verification.suite, "run_suite", found["run_suite"])
     monkeypatch.setattr(verification.accuracy_cost, "run_study", found["run_study"])
@@ -171,6 +174,19 @@ def check_run_quiet(recorders, tmp_path, capsys):
     assert scene_run(recorders, "--out", str(tmp_path))[3]["progress"] is True
     assert biaxial_run(recorders, "--out", str(tmp_path), "--quiet")[2]["progress"] is False
     assert biaxial_run(recorders, "--out", str(tmp_path))[2]["progress"] is True
+
+
+def check_run_animate(recorders, tmp_path, capsys):
+    assert biaxial_run(recorders, "--out", str(tmp_path), "--animate")[2]["on_output"].animate is True
+    assert biaxial_run(recorders, "--out", str(tmp_path))[2]["on_output"].animate is False
+    refused(["run", SCENE, "--out", str(tmp_path), "--animate"], "--animate", capsys)
+
+
+def check_run_vtk_every(recorders, tmp_path, capsys):
+    assert scene_run(recorders, "--out", str(tmp_path), "--vtk-every", "50")[3]["on_output"].every == 50
+    assert scene_run(recorders, "--out", str(tmp_path))[3]["on_output"] is None
+    assert biaxial_run(recorders, "--out", str(tmp_path), "--vtk-every", "1000")[2]["on_output"].paraview.every == 1000
+    assert biaxial_run(recorders, "--out", str(tmp_path))[2]["on_output"].paraview is None
 
 
 CELL_OPTION_VALUES = {
@@ -392,6 +408,8 @@ CHECKS = {
     ("run", "--steps"): check_run_steps,
     ("run", "--until"): check_run_until,
     ("run", "--quiet"): check_run_quiet,
+    ("run", "--animate"): check_run_animate,
+    ("run", "--vtk-every"): check_run_vtk_every,
     **{("run", option): cell_option_check(option) for option in CELL_OPTION_VALUES},
     ("run", "--paper"): check_run_paper,
     ("verify", "--quick"): check_verify_quick,

@@ -14,13 +14,14 @@ from dataclasses import replace
 from pathlib import Path
 
 from refdem.biaxial import PAPER_CELL, PREPARATIONS, QUICK_CELL, BiaxialCell, run_cell
+from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
 
 CELL_FIELD_OPTIONS = ("particles", "elongation", "constriction", "monomers", "characteristic_length",
                       "youngs_modulus", "seed", "max_strain", "lid_speed", "preparation")
 """Options of :func:`add_biaxial_arguments` that replace a BiaxialCell field of the same name."""
-CELL_OPTIONS = CELL_FIELD_OPTIONS + ("paper",)
+CELL_OPTIONS = CELL_FIELD_OPTIONS + ("paper", "animate")
 """Every option of :func:`add_biaxial_arguments` (attribute names)."""
 
 
@@ -37,6 +38,8 @@ def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--lid-speed", type=float, help="[m/s], paper 0.01")
     group.add_argument("--preparation", choices=PREPARATIONS,
                        help="compact the packing with the cell's friction (servo, default) or with mu = 0 (frictionless)")
+    group.add_argument("--animate", action="store_true", default=None,
+                       help="also write compression.gif (particles coloured by contact force)")
     group.add_argument("--paper", action="store_true", default=None,
                        help="start from the paper's cell (1400 particles, sample every 1000 steps, "
                             "10 %% strain) instead of the quick cell")
@@ -89,11 +92,16 @@ def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:
     cell = cell_from_arguments(arguments, base)
     out_dir = Path(arguments.out)
     print(f"[refdem] biaxial cell {cell.label} -> {out_dir}", file=sys.stderr)
+    animate = bool(getattr(arguments, "animate", False))
+    recorder = CompressionRecorder(out_dir / "compression", cell.max_strain, cell.output_every,
+                                   getattr(arguments, "vtk_every", 0), animate)
     try:
-        result = run_cell(cell, out_dir, progress=not arguments.quiet, engine=arguments.engine)
+        result = run_cell(cell, out_dir, progress=not arguments.quiet, engine=arguments.engine, on_output=recorder)
     except RunInterrupted as interrupted:
         print(f"[refdem] {interrupted}", file=sys.stderr)
         return 130
-    png = plot_stress_strain(result.out_dir / "timeseries.csv", out_dir / "stress_strain.png", cell.label)
-    print(f"[refdem] wrote {result.out_dir / 'timeseries.csv'} and {png}", file=sys.stderr)
+    pictures = [plot_stress_strain(result.out_dir / "timeseries.csv", out_dir / "stress_strain.png", cell.label)]
+    pictures += write_run_pictures(result.out_dir, out_dir, cell.label, animate)
+    print(f"[refdem] wrote {result.out_dir / 'timeseries.csv'} and " + ", ".join(path.name for path in pictures),
+          file=sys.stderr)
     return 0

@@ -10,7 +10,11 @@ import pytest
 
 from refdem.biaxial_pictures import load_moments
 from refdem.cli import main
-from refdem.io import read_csv
+from refdem.biaxial import compression_simulation
+from refdem.cli.biaxial import cell_from_table
+from refdem.io import load_npz, read_csv
+from refdem.scene import read_toml
+from refdem.simulation import preferred_engine
 
 vtk = pytest.importorskip("vtk")
 
@@ -85,10 +89,15 @@ def test_the_paraview_series_of_the_compression(tiny_run):
     reader.SetFileName(str(folder / f"particles_{steps[-1]:08d}.vtp"))
     reader.Update()
     assert reader.GetOutput().GetNumberOfPolys() == 4 + 9  # walls and dodecagons
-    reader.SetFileName(str(folder / f"contacts_{steps[-1]:08d}.vtp"))
+    # the first frame is the compression's first state, which prepared.npz rebuilds exactly: its
+    # lines are the touching body pairs of a contact evaluation there (the row's contact count
+    # is that of the step's evaluation at the predicted state, which differs by the contacts
+    # opening or closing within the step: 23 against 18 in this coarse cell)
+    reader.SetFileName(str(folder / f"contacts_{steps[0]:08d}.vtp"))
     reader.Update()
-    lines = reader.GetOutput()
-    last = columns["contacts"][list(columns["step"]).index(steps[-1])]
-    # the series is written at the corrected state of the step, the row counts the contacts of
-    # the step's evaluation: the same pairs unless one just opened or closed
-    assert abs(lines.GetNumberOfLines() - last) <= 1
+    cell = cell_from_table(read_toml(tiny_run.parent / "cell.toml")["biaxial_cell"])
+    simulation = compression_simulation(cell, load_npz(tiny_run / "prepared.npz"), preferred_engine())
+    contacts = simulation.contact_evaluation().contacts
+    body_pairs = set(zip(simulation.model.monomer_body[contacts.first].tolist(),
+                         simulation.model.monomer_body[contacts.second].tolist()))
+    assert steps[0] == 0 and reader.GetOutput().GetNumberOfLines() == len(body_pairs)

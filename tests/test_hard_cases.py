@@ -28,7 +28,7 @@ def test_fast_head_on_impact_penetrates_deeply_without_creating_energy():
              "velocity": [-speed, 0.0]},
         ],
     }))
-    initial = simulation.energy()["total"]
+    initial_kinetic = simulation.energy()["kinetic"]
     deepest = 0.0
     for _ in range(60):
         simulation.step()
@@ -41,12 +41,13 @@ def test_fast_head_on_impact_penetrates_deeply_without_creating_energy():
     assert expected_depth - 2 * speed * simulation.dt * 2 <= deepest <= expected_depth
     assert deepest > 0.15 * SIDE
     assert simulation.state.contact_count == 0  # they separated
-    energy = simulation.energy()
-    # no energy created: after the contact the ledger total is back to the start up to
-    # rounding (the trapezoid/Verlet difference telescopes to zero, see test_simulation)
-    assert energy["total"] == pytest.approx(initial, rel=1e-12)
-    # and the rebound speed is the impact speed within the Verlet error (omega dt)^2/4
+    # no energy created, measured from the velocities (the ledger's total is constant whatever
+    # the law does): the net work of the law after separation is bounded by the velocity-Verlet
+    # energy excursion (omega dt)^2/4 = 1.2e-2, omega = sqrt(Y/m*); measured +1.67e-3 at dt = T/20
+    # (-8.1e-4 at T/40, +6.3e-4 at T/80: the kinks at touch and separation set its sign)
     omega_dt = np.pi * np.sqrt(2.0) / 20.0
+    assert abs(simulation.energy()["kinetic"] / initial_kinetic - 1.0) <= omega_dt**2 / 4
+    # and the rebound speed is the impact speed within the Verlet error (omega dt)^2/4
     assert simulation.state.velocity[1, 0] == pytest.approx(speed, rel=omega_dt**2 / 4)
 
 

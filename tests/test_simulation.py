@@ -133,8 +133,13 @@ def test_energy_ledger_of_an_undamped_collision_is_constant():
     # The trapezoidal ledger differs from the Verlet kinetic energy change per step by
     # -dt^2/(8 m) (F_n+1^2 - F_n^2), which telescopes to zero once the force is zero again:
     # after the contact the total is the initial one up to rounding (measured 3e-16 relative).
+    # That is bookkeeping only (the elastic term is minus the work done, so it holds for any
+    # law); conservation is judged from the measured kinetic energy, whose change after
+    # separation is the law's net work, bounded by the same excursion (omega dt)^2/4.
     assert simulation.state.contact_count == 0
     assert totals[-1] == pytest.approx(initial, rel=1e-13)
+    kinetic_change = simulation.energy()["kinetic"] / initial - 1.0
+    assert abs(kinetic_change) <= omega_dt**2 / 4.0
     # restitution 1 without damping: the squares recede with the initial speed, up to the
     # O((omega dt)^2) error of the discrete collision (measured 1.3e-4 relative)
     assert simulation.state.velocity[1, 0] == pytest.approx(0.1, rel=omega_dt**2 / 4.0)

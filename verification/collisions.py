@@ -52,14 +52,16 @@ def setup(configuration: str) -> Setup:
 
 
 class Measurement(NamedTuple):
-    """One engine run: contact duration [s], restitution, energy ratio KE_after/KE_before,
-    wall-clock seconds of the stepping, and the time step [s]."""
+    """One engine run: contact duration [s], restitution, energy ratio KE_after/KE_before
+    (measured from the velocities), wall-clock seconds of the stepping, the time step [s], and
+    the energy ledger after separation (:meth:`Simulation.energy`, the booked terms [J])."""
 
     duration: float
     restitution: float
     energy_ratio: float
     seconds: float
     dt: float
+    ledger: dict
 
 
 def collision_scene(configuration, dt, gear_values=3, damping=0.0, area_rate="exact", offset=0.0,
@@ -123,6 +125,7 @@ def measure(configuration, dt_fraction, gear_values=3, damping=0.0, area_rate="e
         energy_ratio=kinetic[-1] / kinetic[0],
         seconds=trajectory.seconds,
         dt=dt,
+        ledger=simulation.energy(),
     )
 
 

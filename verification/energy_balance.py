@@ -1,16 +1,23 @@
-"""Check 4 — energy balance.
+"""Check 4 — energy balance, measured from the motion, not from the ledger.
 
-(a) γ = μ = 0, two free squares head-on: kinetic energy after = before to integrator accuracy,
-    converging in dt (order fitted). The force's kink at first touch and at separation makes the
-    error depend on where inside a step those fall; the worst of five onset phases is used (a
-    single phase gives an erratic, non-monotonic error: e.g. 2.8e-6 at T/100 and 2.4e-6 at
-    T/400 for touch at mid-step).
-(b) a gas of polygons in a box with gravity, damping, friction and a driven lid: the ledger
-    ``Simulation.energy()["total"]`` stays constant; its drift is measured at dt = T/20 and
-    T/40 and must shrink at the fitted rate.
+The ledger's "elastic" term is minus the integrated work of the elastic force, so the ledger's
+total is constant whatever the law does; it is not used to judge conservation. Instead:
+
+(a) γ = μ = 0, two free squares head-on: the measured net work of the law, KE_after − KE_before
+    (kinetic energy from the velocities after separation and before contact), must vanish as
+    dt → 0 at the integrator's order. The force's kink at first touch and at separation makes
+    the error depend on where inside a step those fall; the worst of five onset phases is used.
+    The ledger's booked "elastic stored" after separation is reported beside it. With damping
+    (γ = 0.3), the ledger's damping loss is compared with the measured kinetic energy lost:
+    the ledger is checked only where it is independent of the motion, its dissipation terms.
+(b) a dilute gas of polygons in a box with gravity, damping, friction and a driven lid: at
+    every contact-free moment the measured kinetic + gravitational energy must equal the
+    initial energy minus the ledger's losses plus the lid's work; the remainder is the net
+    work of the elastic law, which may not be positive (the law may not create energy).
 (c) oblique (off-centre) frictionless impacts, ``force_point = "centroid"`` vs
-    ``"chord_midpoint"``: the energy error of each, at two dt (the paper's law is not a
-    potential force when the lever arm and the point of action move with the overlap).
+    ``"chord_midpoint"``: the measured net work of each converges in dt to the law's own
+    non-conservation (the paper's law is not a potential force when the lever arm and the
+    point of action move with the overlap), compared with its stored converged value.
 """
 
 from __future__ import annotations
@@ -28,14 +35,28 @@ from verification.collisions import ONSET_PHASES, collision_scene, kinetic_energ
 FRACTIONS = {"quick": (1 / 20, 1 / 50, 1 / 100, 1 / 200), "full": (1 / 10, 1 / 20, 1 / 50, 1 / 100, 1 / 200, 1 / 400)}
 FIT_BELOW = 1 / 40
 """Fit the asymptotic regime only (coarser steps mix the O(dt²) and O(dt) terms)."""
-GAS = {"quick": {"count": 9, "columns": 3, "duration": 0.03, "lid_speed": 0.3},
-       "full": {"count": 100, "columns": 10, "duration": 0.03, "lid_speed": 0.1}}
+DAMPED_FRACTION = 1 / 100
+"""dt/T of the damped head-on run whose ledger damping is compared with the measured loss."""
+GAS = {"quick": {"count": 9, "columns": 3, "duration": 0.05, "lid_speed": 0.3},
+       "full": {"count": 100, "columns": 10, "duration": 0.05, "lid_speed": 0.3}}
 """The lid speed [m/s] is chosen so that the lid reaches the (falling) gas within the run."""
+GAS_SPACING = 0.03
+"""Grid spacing of the gas [m]: 2 cm gaps between the 9 mm polygons, so that most moments are
+contact-free (the contacts last ~20 µs, the free flights ~20 ms)."""
+GAS_SPEED = 1.0
+"""Standard deviation of the gas's initial velocity components [m/s]."""
+ROUNDING = 1e-12
+"""Relative rounding level of energy sums over a few thousand steps."""
 OBLIQUE_OFFSET = 0.25 * core.SIDE
 """Target shifted by a/4 across the line of motion: the contact sits off the centres."""
 OBLIQUE_ANGLE = math.pi / 6
 """The moving square is turned by 30°: its corner hits the other's face, so the overlap is a
 triangle whose centroid (1/3 of the depth from the chord) differs from the chord midpoint."""
+OBLIQUE_NET_WORK = {"centroid": 6.68251e-4, "chord_midpoint": -4.35512e-3}
+"""Converged net work of the law in the oblique impact, (KE_after − KE_before)/KE_before:
+Richardson limit (order 1) of this check's own runs at dt = T/50 and T/100 (vectorized engine,
+quick mode, 2026-12), where successive differences are 1e-8. Stored as the reference value of
+the law's non-conservation, so that a change of the law shows as a failure."""
 
 
 def head_on(mode, engine):
@@ -43,18 +64,34 @@ def head_on(mode, engine):
     for fraction in FRACTIONS[mode]:
         results = [measure("free", fraction, 3, engine=engine, onset_phase=phase) for phase in ONSET_PHASES]
         worst = max(results, key=lambda result: abs(result.energy_ratio - 1.0))
-        rows.append((fraction, worst.energy_ratio - 1.0, min(result.seconds for result in results)))
-    fit = core.fit_power_law(*zip(*[(f, abs(e)) for f, e, _ in rows if f <= FIT_BELOW]))
-    at_hundred = [abs(e) for f, e, _ in rows if math.isclose(f, 0.01)][0]
-    details = {"rows (dt/T, worst-phase KE_after/KE_before - 1, seconds)": rows, "fit_constant": fit.constant}
+        booked = worst.ledger["elastic"] / (worst.ledger["kinetic"] / worst.energy_ratio)
+        rows.append((fraction, worst.energy_ratio - 1.0, booked, min(result.seconds for result in results)))
+    fit = core.fit_power_law(*zip(*[(f, abs(e)) for f, e, _, _ in rows if f <= FIT_BELOW]))
+    finest, finest_error = rows[-1][0], abs(rows[-1][1])
+    shadow_bound = (math.pi * finest) ** 2 / 4
+    details = {"rows (dt/T, worst-phase measured net work (KE_after - KE_before)/KE_before, "
+               "ledger elastic after separation / KE_before, seconds)": rows,
+               "fit_constant": fit.constant}
+    damped = measure("free", DAMPED_FRACTION, 3, damping=0.3, engine=engine)
+    kinetic_before = damped.ledger["kinetic"] / damped.energy_ratio
+    measured_loss = 1.0 - damped.energy_ratio
+    booked_loss = damped.ledger["damping"] / kinetic_before
+    damped_details = {"measured_kinetic_loss / KE_before": measured_loss, "ledger_damping / KE_before": booked_loss,
+                      "ledger_elastic_after_separation / KE_before": damped.ledger["elastic"] / kinetic_before,
+                      "dt/T": DAMPED_FRACTION}
     return [
-        core.make_result("energy_balance.head_on.order", fit.order, 0.8, 0.0,
-                         "must converge; measured ~1, limited by the law's kink at first touch and the "
-                         "O(δ/a) non-linearity (a standalone velocity Verlet gives the same numbers)",
+        core.make_result("energy_balance.head_on.net_work_order", fit.order, 0.8, 0.0,
+                         "the net work of a conservative law must vanish as dt → 0: at least first order "
+                         "(the law's kink at first touch limits it; a law that creates energy gives ~0)",
                          "at_least", details),
-        core.make_result("energy_balance.head_on.error_at_T_over_100", at_hundred, float(fit(0.01)),
-                         float(fit(0.01)), "at most twice the fitted C (dt/T)^p (least-squares scatter)",
-                         "at_most", details),
+        core.make_result("energy_balance.head_on.net_work_at_finest_dt", finest_error, 0.0, shadow_bound,
+                         "(ω dt)²/4, ω = π/T: the velocity-Verlet energy excursion during the contact bounds "
+                         "what is left after it", "at_most", details),
+        core.make_result("energy_balance.head_on_damped.ledger_damping_vs_measured_loss",
+                         booked_loss - measured_loss, 0.0, (math.pi * DAMPED_FRACTION) ** 2 / 4,
+                         "the ledger's damping loss must equal the measured kinetic energy lost; they differ "
+                         "by the elastic net work, bounded by (ω dt)²/4 as in the undamped case", "abs",
+                         damped_details),
     ], rows
 
 
@@ -79,13 +116,16 @@ def oblique(mode, engine):
     results = []
     for force_point, rows in table.items():
         (_, coarsest, _), (_, coarse, _), (_, fine, _) = rows[-3:]
+        converged = 2 * fine - coarse
+        details = {"rows (dt/T, measured net work (KE_after - KE_before)/KE_before, seconds)": rows,
+                   "converged_net_work (Richardson, order 1)": converged}
         results.append(core.make_result(
-            f"energy_balance.oblique.{force_point}.energy_change_converges", abs(fine - coarse),
+            f"energy_balance.oblique.{force_point}.net_work_converges", abs(fine - coarse),
             abs(coarse - coarsest), 0.0,
-            "the energy change per impact must converge in dt (successive differences shrink); its "
-            "limit is the law's own non-conservation, reported, not asserted to vanish", "at_most",
-            {"rows (dt/T, KE_after/KE_before - 1, seconds)": rows,
-             "converged_energy_change (Richardson, order 1)": 2 * fine - coarse}))
+            "the net work per impact must converge in dt (successive differences shrink)", "at_most", details))
+        results.append(core.make_result(
+            f"energy_balance.oblique.{force_point}.converged_net_work", converged, OBLIQUE_NET_WORK[force_point],
+            1e-7, "10 × the successive differences (1e-8) of the runs that gave the stored value", "abs", details))
     return results, table
 
 
@@ -107,7 +147,7 @@ def gas_scene(mode, fraction, seed=7):
     above the top grid row, driven down (it reaches the particles and does work on them)."""
     settings = GAS[mode]
     rng = np.random.default_rng(seed)
-    spacing, radius = 0.012, 0.0045
+    spacing, radius = GAS_SPACING, 0.0045
     columns = settings["columns"]
     rows = int(math.ceil(settings["count"] / columns))
     width, height = columns * spacing, rows * spacing + 0.0005
@@ -115,7 +155,7 @@ def gas_scene(mode, fraction, seed=7):
     for index in range(settings["count"]):
         row, column = divmod(index, columns)
         sides = int(rng.integers(5, 9))
-        speed = rng.normal(0.0, 0.3, size=2)
+        speed = rng.normal(0.0, GAS_SPEED, size=2)
         bodies.append(core.body(f"p{index}", {"regular_polygon": [sides, radius]},
                                 (spacing * (column + 0.5), spacing * (row + 0.5)), speed,
                                 angle=float(rng.uniform(0, 2 * math.pi)),
@@ -138,37 +178,56 @@ def gas_scene(mode, fraction, seed=7):
 
 
 def gas(mode, engine):
+    """Net work of the law in the gas, measured at contact-free moments, at dt = T/20 and T/40.
+
+    At a moment without contacts no energy is stored in an overlap, so the measured
+    KE + gravitational energy must equal the initial one minus the ledger's dissipation
+    (damping + friction) plus the driven lid's work; what is left is the elastic law's net work.
+    """
     duration = GAS[mode]["duration"]
     table = {}
     for fraction in (1 / 20, 1 / 40):
         simulation = Simulation(gas_scene(mode, fraction), engine=engine)
-        start_energy = simulation.energy()
-        totals, times = [start_energy["total"]], [0.0]
+        start = simulation.energy()
+        scale = start["kinetic"]
+        times, remainders, booked = [], [], []
         clock = time.perf_counter()
+        contact_steps = 0
         while simulation.time < duration:
             simulation.step()
-            totals.append(simulation.energy()["total"])
+            if simulation.state.contact_count:
+                contact_steps += 1
+                continue
+            energy = simulation.energy()
+            measured = energy["kinetic"] + energy["gravitational"] - start["kinetic"] - start["gravitational"]
+            losses = energy["damping"] + energy["friction"] - energy["wall_work"]
             times.append(simulation.time)
-        scale = start_energy["kinetic"]
+            remainders.append((measured + losses) / scale)
+            booked.append(energy["elastic"] / scale)
         final = simulation.energy()
-        table[fraction] = {"drift": max(abs(np.array(totals) - totals[0])) / scale, "initial_kinetic": scale, "seconds": time.perf_counter() - clock,
-                           "steps": simulation.state.step, "times": times, "totals": totals, "final": final}
-    coarse, fine = table[1 / 20]["drift"], table[1 / 40]["drift"]
-    order = math.log2(coarse / fine)
-    details = {f"dt=T/{round(1 / f)}": {k: v for k, v in row.items() if k not in ("times", "totals")}
+        table[fraction] = {"net_work": remainders[-1], "net_work_time": times[-1], "initial_kinetic": scale,
+                           "seconds": time.perf_counter() - clock, "steps": simulation.state.step,
+                           "contact_free_steps": len(times), "contact_steps": contact_steps,
+                           "times": times, "remainders": remainders,
+                           "ledger_elastic_at_last_contact_free_moment": booked[-1],
+                           "final": {key: value / scale for key, value in final.items()}}
+    details = {f"dt=T/{round(1 / f)}": {k: v for k, v in row.items() if k not in ("times", "remainders")}
                for f, row in table.items()}
+    fine = table[1 / 40]
     results = [
-        core.make_result("energy_balance.gas.drift_order", order, 0.8, 0.0,
-                         "the ledger's drift must shrink when dt halves (measured rate; >= 0.8 means "
-                         "at least first-order convergence, the order of the onset jump of F_diss)",
-                         "at_least", details),
-        core.make_result("energy_balance.gas.drift_at_T_over_40", fine, coarse / 2 ** 0.8, 0.0,
-                         "drift at T/40 bounded by the T/20 drift reduced at the minimal rate 0.8",
-                         "at_most", details),
-        core.make_result("energy_balance.gas.driven_lid_work_fraction",
-                         abs(table[1 / 40]["final"]["wall_work"]) / table[1 / 40]["initial_kinetic"], 1e-3, 0.0,
-                         "precondition: the driven lid must do work on the gas (>= 1e-3 of the initial kinetic "
-                         "energy), else its ledger term is untested", "at_least", details),
+        core.make_result("energy_balance.gas.law_creates_no_energy", max(fine["remainders"]), 0.0, ROUNDING,
+                         "at every contact-free moment the measured KE + gravitational energy, corrected by "
+                         "the ledger's losses and the lid's work, may not exceed the initial energy (net work "
+                         "of the law ≤ 0, relative to the initial KE); 1e-12: rounding of the sums over "
+                         "~6000 steps (~1e-16 each), the level measured before the first contact", "at_most",
+                         details),
+        core.make_result("energy_balance.gas.net_work_converged_in_dt", fine["net_work"],
+                         table[1 / 20]["net_work"], abs(fine["net_work"]) / 2,
+                         "the law's net work must be a property of the law, not of dt: halving dt changes it by "
+                         "less than half its value", "abs", details),
+        core.make_result("energy_balance.gas.driven_lid_work_fraction", abs(fine["final"]["wall_work"]), 1e-3,
+                         0.0, "precondition: the driven lid must do work on the gas (>= 1e-3 of the initial "
+                         "kinetic energy), else its ledger term is untested", "at_least", details),
     ]
     return results, table
 
@@ -190,17 +249,15 @@ def _plot(head_rows, oblique_table, gas_table, out_dir):
     axes[0].loglog([r[0] for r in head_rows], [max(abs(r[1]), 1e-16) for r in head_rows], "o-")
     axes[0].set_title("(a) head-on, γ = μ = 0")
     axes[0].set_xlabel("dt / T")
-    axes[0].set_ylabel("|KE_after / KE_before - 1|")
+    axes[0].set_ylabel("|net work| / KE_before")
     for force_point, rows in oblique_table.items():
         axes[1].loglog([r[0] for r in rows], [max(abs(r[1]), 1e-16) for r in rows], "o-", label=force_point)
     axes[1].set_title("(c) oblique, frictionless")
     axes[1].set_xlabel("dt / T")
     axes[1].legend()
     for fraction, row in gas_table.items():
-        totals = np.array(row["totals"])
-        axes[2].plot(row["times"], totals - totals[0],
-                     label=f"dt = T/{round(1 / fraction)}")
-    axes[2].set_title("(b) gas: ledger total - initial [J]")
+        axes[2].plot(row["times"], row["remainders"], ".", markersize=2, label=f"dt = T/{round(1 / fraction)}")
+    axes[2].set_title("(b) gas: net work of the law / KE0 (contact-free moments)")
     axes[2].set_xlabel("time [s]")
     axes[2].legend()
     return core.save_figure(figure, out_dir, "energy_balance.png")

@@ -18,9 +18,9 @@ maximum (parabola through the largest sample and its two neighbours); the speed 
 a least-squares line of position vs arrival time. A single-body kick (short wavelengths) is
 measured the same way to show the dispersion.
 
-The 2D case is a running-bond brick wall (bricks 2a × a, three rows, half bricks at the ends of
-every other row) between fixed walls, pre-compressed along the rows: a plane Gaussian pulse
-travels along the rows at c (1 - 1/(8 W²)) again, since k = Y h/w and m = ρ w h.
+The single kick is compared with the exactly solved linear chain under velocity Verlet
+(:func:`verlet_chain_velocities`), measured the same way. Two-dimensional packings are checked
+in :mod:`verification.sound_packing`.
 """
 
 from __future__ import annotations
@@ -42,6 +42,14 @@ PULSE_WIDTHS = (4.0, 8.0)
 """W, in bodies: dispersion shift of the peak speed ≈ 1/(8 W²) = 0.8 % and 0.2 %."""
 PULSE_SPEED = 0.002
 """Peak particle velocity [m/s]: strain v/c ≈ 3e-5, below every pre-compression."""
+CHAIN_TOLERANCE = 5e-4
+"""Relative: 3.3 × the largest error measured (1.5e-4, the long-wave limit: the O(W⁻⁴)
+dispersion remainder 3/(384 W⁴) ≈ 3e-5 at W = 4 enters the extrapolation ×1.3, plus the
+peak-time interpolation and line fit)."""
+KICK_TOLERANCE = 5e-6
+"""Relative difference allowed between the kick's peak speed in the engine and in the exact
+linear Verlet chain: 6 × the measured 8.4e-7 (δ0/a = 1e-3; the law's non-linearity at the
+kick's strain 3e-5)."""
 
 
 def pulse_centre(width: float) -> int:
@@ -112,113 +120,32 @@ def measure_speed(count, precompression, pulse, engine, width=PULSE_WIDTHS[0]):
                    "dt": simulation.dt, "steps": len(trajectory.time) - 1}, trajectory
 
 
-BRICK = (2 * core.SIDE, core.SIDE)
-"""Brick width and height [m]: masses ρ w h, face-to-face springs k = Y h / w, spacing w, so the
-long-wave speed along a row is w sqrt(k/m) = sqrt(Y/ρ) for any aspect ratio."""
-BRICK_COLUMNS = 48
-BRICK_ROWS = 3
-BRICK_PULSE_WIDTH = 4.0
-BRICK_PRECOMPRESSION = 1e-3
-"""δ0/a along the rows. The rows overlap by 1e-4 h vertically, and the boundary rows' wall
-contacts (l = 4 r_p) do not balance that load: the initial state is not in vertical
-equilibrium. At δ0/a = 1e-3 the resulting vertical vibration (~3 mm/s) does not disturb the
-pulse; at 4e-3 it couples through brick rotations (3e-4 rad) and the measured speed drops by
-2 % (recorded in full mode, not asserted: a limitation of this set-up, not of the engine)."""
+def verlet_chain_velocities(count, precompression, dt, steps, kicked=1) -> np.ndarray:
+    """Velocities (steps + 1, count + 2) of the linearised chain under velocity Verlet, exactly.
 
-
-def _rectangle_length(first_half_width, second_half_width, depth):
-    """``l = 4 r1 r2/(r1 + r2)`` of two face-to-face rectangles overlapping by ``depth``: the
-    overlap centroid lies ``half_width - depth/2`` from each centre."""
-    r1, r2 = first_half_width - depth / 2, second_half_width - depth / 2
-    return 4 * r1 * r2 / (r1 + r2)
-
-
-def _depth_for_force(force, height, length_of_depth):
-    """Depth δ with ``Y h δ / l(δ) = force`` (bisection; l decreases slowly with δ)."""
-    low, high = 0.0, 1e-3
-    for _ in range(200):
-        middle = 0.5 * (low + high)
-        if core.YOUNGS_MODULUS * height * middle / length_of_depth(middle) < force:
-            low = middle
-        else:
-            high = middle
-    return 0.5 * (low + high)
-
-
-def brick_scene(precompression, width_in_bricks=BRICK_PULSE_WIDTH):
-    """A running-bond brick wall between fixed walls, pre-compressed along x, rows touching with
-    a small overlap along y; a right-going Gaussian pulse (same profile in every row).
-
-    Every contact along a row carries the same force F0 = Y h δ0/(w - δ0) (δ0 = precompression w
-    between full bricks); half bricks and walls get the depth that gives F0 with their own l,
-    so that the rows start in equilibrium along x.
-
-    Returns (scene, middle-row indices of full bricks, their initial x).
+    The oracle of the kick: N masses m = ρ a² between fixed ends, springs
+    k = dF/dδ = Y a²/(a − δ0)² (F = Y a δ/(a − δ)), body ``kicked`` starting at ``PULSE_SPEED``.
+    Each normal mode ω_j of the tridiagonal stiffness evolves under velocity Verlet as
+    x_n = C sin(n θ_j), cos θ_j = 1 − (ω_j dt)²/2, x_1 = v_0 dt, and
+    v_n = (x_{n+1} − x_n)/dt + (dt/2) ω_j² x_n (Gear-3 is velocity Verlet for position-only forces).
+    It shares nothing with the engine but the law's stiffness: no geometry, no contact code.
     """
-    w, h = BRICK
-    c = sound_speed()
-    depth = precompression * w
-    force = core.YOUNGS_MODULUS * h * depth / _rectangle_length(w / 2, w / 2, depth)
-    half_depth = _depth_for_force(force, h, lambda d: _rectangle_length(w / 4, w / 2, d))
-    wall_full = _depth_for_force(force, h, lambda d: 4 * (w / 2 - d / 2))
-    wall_half = _depth_for_force(force, h, lambda d: 4 * (w / 4 - d / 2))
-    sigma = width_in_bricks * w
-    centre = (3 * width_in_bricks + 1) * w
-
-    def pulse(x):
-        offset = (x - centre) / sigma
-        velocity = PULSE_SPEED * math.exp(-0.5 * offset**2)
-        displacement = -(PULSE_SPEED * sigma / c) * math.sqrt(math.pi / 2) * (1 + erf(offset / math.sqrt(2)))
-        return velocity, displacement
-
-    vertical_overlap = 1e-4 * h
-    bodies, middle_row, right_ends = [], [], []
-    for row in range(BRICK_ROWS):
-        y = (row + 0.5) * (h - vertical_overlap)
-        widths = [w] * BRICK_COLUMNS if row % 2 == 0 else [w / 2] + [w] * (BRICK_COLUMNS - 1) + [w / 2]
-        x = widths[0] / 2 - (wall_full if widths[0] == w else wall_half)
-        for index, width in enumerate(widths):
-            if index > 0:
-                previous = widths[index - 1]
-                overlap = depth if previous == width else half_depth
-                x += (previous + width) / 2 - overlap
-            velocity, displacement = pulse(x)
-            name = f"brick_{row}_{index}"
-            if row == BRICK_ROWS // 2 and width == w:
-                middle_row.append((len(bodies), x))
-            bodies.append(core.body(name, {"rectangle": [width, h]}, (x + displacement, y), (velocity, 0.0)))
-        end_overlap = wall_full if widths[-1] == w else wall_half
-        right_ends.append(x + widths[-1] / 2 - end_overlap + pulse(x)[1])
-    height = BRICK_ROWS * (h - vertical_overlap) - vertical_overlap
-    length = max(right_ends)
-    thickness = 0.01
-    bodies += [
-        core.body("left_wall", {"rectangle": [thickness, height + 2 * thickness]}, (-thickness / 2, height / 2),
-                  kind="fixed", wall=True),
-        core.body("right_wall", {"rectangle": [thickness, height + 2 * thickness]}, (length + thickness / 2, height / 2),
-                  kind="fixed", wall=True),
-        core.body("floor", {"rectangle": [length, thickness]}, (length / 2, -thickness / 2), kind="fixed", wall=True),
-        core.body("ceiling", {"rectangle": [length, thickness]}, (length / 2, height + thickness / 2), kind="fixed",
-                  wall=True),
-    ]
-    indices = np.array([index for index, _ in middle_row])
-    positions = np.array([x for _, x in middle_row])
-    return core.scene(bodies, ["normal_elastic", "walls"]), indices, positions
-
-
-def measure_brick_speed(precompression, engine):
-    scene, indices, positions = brick_scene(precompression)
-    simulation = Simulation(scene, engine=engine)
-    width = BRICK_PULSE_WIDTH
-    start = int(round(3 * width)) + 1 + 4
-    stop = len(indices) - int(round(3 * width)) - 2
-    chosen = indices[start:stop]
-    travel = positions[stop] / sound_speed() * 1.05
-    trajectory = core.record(simulation, int(math.ceil(travel / simulation.dt)))
-    times = arrival_times(trajectory, chosen)
-    slope = float(np.polyfit(times, positions[start:stop], 1)[0])
-    return slope, {"bricks_measured": len(chosen), "seconds": trajectory.seconds, "dt": simulation.dt,
-                   "body_count": len(scene.bodies)}
+    a = core.SIDE
+    stiffness = core.YOUNGS_MODULUS * a**2 / (a - precompression * a) ** 2
+    mass = core.DENSITY * a**2
+    matrix = (np.diag(np.full(count, 2.0)) - np.diag(np.ones(count - 1), 1) - np.diag(np.ones(count - 1), -1))
+    omega_squared, modes = np.linalg.eigh(matrix * stiffness / mass)
+    start = np.zeros(count)
+    start[kicked - 1] = PULSE_SPEED
+    modal_velocity = modes.T @ start
+    theta = np.arccos(1.0 - omega_squared * dt**2 / 2)
+    amplitude = modal_velocity * dt / np.sin(theta)
+    steps_index = np.arange(steps + 2)[:, None]
+    position = amplitude * np.sin(steps_index * theta)
+    velocity = (position[1:] - position[:-1]) / dt + 0.5 * dt * omega_squared * position[:-1]
+    result = np.zeros((steps + 1, count + 2))
+    result[:, 1:-1] = velocity @ modes.T
+    return result
 
 
 def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.CheckResult]:
@@ -237,26 +164,28 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
         (narrow, wide), (w_narrow, w_wide) = speeds, PULSE_WIDTHS
         extrapolated = (w_wide**2 * wide - w_narrow**2 * narrow) / (w_wide**2 - w_narrow**2)
         results.append(core.make_result(
-            f"sound_speed.chain.precompression_{precompression:g}.long_wave_limit", extrapolated, c, 0.002 * c,
-            "0.2 %: O(W⁻⁴) dispersion remainder 3/(384 W⁴) < 1e-4 plus the peak-time interpolation and "
-            "line fit (sub-step timing over ~40 bodies)", "abs", details))
+            f"sound_speed.chain.precompression_{precompression:g}.long_wave_limit", extrapolated, c,
+            CHAIN_TOLERANCE * c,
+            "0.05 %: 3.3 × the largest error measured (1.5e-4: O(W⁻⁴) dispersion remainder, peak-time "
+            "interpolation and line fit)", "abs", details))
         results.append(core.make_result(
             f"sound_speed.chain.precompression_{precompression:g}.wide_pulse", wide, c * (1 - 1 / (8 * w_wide**2)),
-            0.002 * c, "group-velocity dispersion c(1 - 1/(8W²)) of the monatomic chain; 0.2 % as above", "abs",
-            details))
-    brick_speed, brick_details = measure_brick_speed(BRICK_PRECOMPRESSION, engine)
-    if mode == "full":
-        brick_details["not asserted: speed at δ0/a = 4e-3"] = measure_brick_speed(4e-3, engine)[0]
-    results.append(core.make_result(
-        "sound_speed.brick_wall.pulse_speed", brick_speed, c * (1 - 1 / (8 * BRICK_PULSE_WIDTH**2)), 0.002 * c,
-        "group-velocity dispersion c(1 - 1/(8W²)) along the rows (W = 4 bricks); 0.2 % as for the chain",
-        "abs", brick_details | {"long_wave_speed": c}))
-    kick_speed, kick_details, kick_trajectory = measure_speed(count, PRECOMPRESSIONS[mode][-1], "kick", engine)
+            CHAIN_TOLERANCE * c, "group-velocity dispersion c(1 - 1/(8W²)) of the monatomic chain; 0.05 % as "
+            "above (measured 8.6e-5)", "abs", details))
+    precompression = PRECOMPRESSIONS[mode][-1]
+    kick_speed, kick_details, kick_trajectory = measure_speed(count, precompression, "kick", engine)
     curves["single kick"] = kick_trajectory
+    oracle = kick_trajectory._replace(velocity=verlet_chain_velocities(
+        count, precompression, kick_details["dt"], kick_details["steps"])[:, :, None])
+    first, last = kick_details["bodies"]
+    bodies = np.arange(first, last + 1)
+    oracle_speed = float(np.polyfit(arrival_times(oracle, bodies), kick_trajectory.position[0, bodies, 0], 1)[0])
     results.append(core.make_result(
-        "sound_speed.chain.kick_peak_is_dispersive", kick_speed, c, 0.0,
-        "short wavelengths are slower than c in a monatomic chain (group velocity a sqrt(k/m) cos(qa/2) "
-        "< c): the peak of a single kick must travel slower than c", "at_most", kick_details))
+        "sound_speed.chain.kick_peak_speed", kick_speed / oracle_speed - 1.0, 0.0, KICK_TOLERANCE,
+        "the dispersive peak speed of a single kick, measured the same way in the exactly solved "
+        "linear chain under velocity Verlet; 6 × the difference measured (8.4e-7, the law's "
+        "non-linearity)", "abs",
+        kick_details | {"speed": kick_speed, "oracle_speed": oracle_speed, "long_wave_speed": c}))
     figure_path = _plot(curves, count, out_dir)
     seconds = time.perf_counter() - start
     return [replace(result, figures=(str(figure_path),), seconds=seconds) for result in results]

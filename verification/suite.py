@@ -21,6 +21,7 @@ CHECKS = (
     "restitution",
     "energy_balance",
     "sound_speed",
+    "sound_packing",
     "composite_vs_solid",
     "friction",
     "integrator_order",

@@ -2,13 +2,17 @@
 
 (a) A square on a fixed floor (a wall) with gravity tilted by α (instead of tilting the
     plane) sticks for tan α < μ and slides for tan α > μ; the threshold is found by bisection
-    on α to 1 %. The tangential spring is critically damped here (``tangential_damping = 2``)
-    so that its start from zero does not overshoot (an undamped spring started at ξ = 0 peaks
-    at twice the static load and slips at tan α = μ/2 once).
+    on α to 0.2 %. The block starts in static equilibrium: at its equilibrium depth, with the
+    tangential spring pre-loaded to the static load ξ = m g sin α (:func:`preload_spring`).
+    Started from ξ = 0 instead, the block slips at start-up (2e-3 m/s at tan α = 0.99 μ) and
+    that creep decays only at g cos α (μ − tan α): 0.26 s at 0.998 μ, so a short window would
+    measure the window, not the friction law. Sliding is judged by the block's velocity at the
+    end of the window: a stuck block stays at rest, a sliding one accelerates from rest at
+    g cos α (tan α − μ).
 (b) A square sliding on a horizontal floor decelerates at μ g.
 (c) A 64-gon disc hits a fixed wall obliquely in the gross-sliding regime
     (u0 > 3 μ (1 + e) v_n): the tangential velocity of its centre of mass follows the rigid-body
-    Coulomb result ``v_t' = u0 - μ (1 + e) v_n``, with e the run's own normal restitution. (The
+    Coulomb result ``v_t' = u0 - μ (1 + e) v_n``, with e measured in a separate head-on impact. (The
     contact point's tangential velocity also contains ω R; it is not the compared quantity.)
 """
 
@@ -26,11 +30,16 @@ from verification import core
 FRICTION = 0.6
 GRAVITY = 9.81
 WINDOW = 0.05
-"""Incline run length [s]: at 1 % above threshold the block slides 0.06 m/s² × (0.05 s)² / 2 ≈
-7e-5 m, far above the spring's static deflection m g sin α / k_t ≈ 5e-7 m."""
-SLIDE_THRESHOLD = 5e-6
-"""Displacement [m] over the second half of the window that counts as sliding (10 × the
-spring's static deflection, 0.1 × the slide at 1 % above the threshold)."""
+"""Incline run length [s]: 0.1 % above the threshold the block reaches 6e-3 m/s² × 0.05 s =
+3e-4 m/s."""
+SLIDE_SPEED = 1e-6
+"""Final down-slope velocity [m/s] that counts as sliding: a block 1e-5 above the threshold
+(in tan α / μ) reaches it within the window, a pre-loaded stuck block stays at rounding level."""
+DISC_TOLERANCE = 5e-4
+"""Relative to the friction impulse μ (1 + e) v_n: 9 × the measured 5.5e-5 (the spinning disc's
+normal restitution differs from the head-on one by 1e-4)."""
+RESOLUTION = 0.002
+"""Relative width of the final bisection bracket on α."""
 
 
 def floor_body(width=0.2):
@@ -51,30 +60,93 @@ def block_scene(tilt, velocity=0.0, tangential_damping=0.0, dt_fraction=0.05):
                       damping=0.3, tangential_damping=tangential_damping, dt_fraction=dt_fraction)
 
 
+SLAB = (4 * core.SIDE, 0.25 * core.SIDE)
+"""Width and height of the incline's block [m]: flat, so that the friction's moment about the
+centre (μ N H/2) is balanced by a shift of the normal force's centroid of 2 % of the width,
+a slight wedge of the overlap (a square would have to stand on its edge: 30 %)."""
+
+
+def slab_scene(tilt):
+    """The flat block on the floor at its equilibrium depth under g cos α (l = 4 r_p ≈ 2 H:
+    F = Y W δ / (2 H), δ_eq = 2 H m g cos α / (Y W)); refined by :func:`preload_spring`."""
+    width, height = SLAB
+    mass = core.DENSITY * width * height
+    depth = 2.0 * height * mass * GRAVITY * math.cos(tilt) / (core.YOUNGS_MODULUS * width)
+    bodies = [core.body("block", {"rectangle": [width, height]}, (0.0, height / 2 - depth)), floor_body()]
+    return core.scene(bodies, ["gravity", "normal_elastic", "normal_damping", "friction", "walls"],
+                      gravity=[GRAVITY * math.sin(tilt), -GRAVITY * math.cos(tilt)], friction=FRICTION,
+                      damping=0.3)
+
+
+def preload_spring(simulation: Simulation) -> None:
+    """Put the block of :func:`slab_scene` into static equilibrium on the floor.
+
+    The tangential spring of the block–floor contact is set to the static load m g sin α, with
+    the sign that makes the friction on the block balance gravity's down-slope component. That
+    friction acts at the bottom face and turns the block; the normal force balances it only
+    when the overlap is a wedge, so the block's height and angle are set where its vertical
+    and angular accelerations vanish (four Newton steps with a finite-difference Jacobian).
+    The integrator then restarts from the accelerations there.
+    """
+    from refdem.history import ContactMemory, pair_keys
+
+    model = simulation.model
+    contacts = simulation.contact_evaluation().contacts
+    if contacts is None or contacts.count != 1:
+        raise RuntimeError("friction: the block must start with exactly one contact with the floor")
+    block_is_p = model.monomer_body[contacts.first[0]] == 0
+    tangent_x = -contacts.normal[0, 1]
+    load = -model.mass[0] * model.gravity[0] / ((-1.0 if block_is_p else 1.0) * tangent_x)
+    keys = pair_keys(contacts.first, contacts.second, len(model.monomer_body))
+    simulation.state = replace(simulation.state, memory=ContactMemory.remember(keys, [load], contacts.area))
+
+    def residual(pose):
+        positions, angles = simulation.state.position.copy(), simulation.state.angle.copy()
+        positions[0, 1], angles[0] = pose
+        simulation.state = replace(simulation.state, position=positions, angle=angles)
+        acceleration = simulation.contact_evaluation().acceleration[0]
+        return np.array([acceleration[1], acceleration[2]])
+
+    pose = np.array([simulation.state.position[0, 1], simulation.state.angle[0]])
+    depth = contacts.area[0] / SLAB[0]
+    steps = np.array([1e-2 * depth, 2e-2 * depth / SLAB[0]])
+    """Finite-difference steps: 1 % of the depth, and the tilt that moves a corner by 2 % of it
+    (the overlap stays a trapezoid, where the forces are linear in the pose)."""
+    for _ in range(4):
+        value = residual(pose)
+        jacobian = np.column_stack([(residual(pose + np.eye(2)[k] * steps[k]) - value) / steps[k] for k in range(2)])
+        pose = pose - np.linalg.solve(jacobian, value)
+    residual(pose)
+    state = simulation.state
+    free = model.free
+    coordinates = np.column_stack([state.position[free], state.angle[free]])
+    rates = np.column_stack([state.velocity[free], state.angular_velocity[free]])
+    acceleration = simulation.contact_evaluation().acceleration
+    simulation.state = replace(state, nordsieck=model.integrator.initial_nordsieck(coordinates, rates, acceleration))
+
+
 def slides(tilt, engine) -> tuple[bool, float]:
-    """Whether the block slides at tilt α; returns (slides, displacement in the second half)."""
-    simulation = Simulation(block_scene(tilt, tangential_damping=2.0), engine=engine)
-    half = int(round(0.5 * WINDOW / simulation.dt))
-    simulation.run(steps=half)
-    middle = simulation.state.position[0, 0]
-    simulation.run(steps=half)
-    displacement = simulation.state.position[0, 0] - middle
-    return displacement > SLIDE_THRESHOLD, float(displacement)
+    """Whether the pre-loaded block slides at tilt α; returns (slides, final velocity [m/s])."""
+    simulation = Simulation(slab_scene(tilt), engine=engine)
+    preload_spring(simulation)
+    simulation.run(steps=int(round(WINDOW / simulation.dt)))
+    velocity = float(simulation.state.velocity[0, 0])
+    return velocity > SLIDE_SPEED, velocity
 
 
-def incline_threshold(engine, resolution=0.01):
-    """Bisection on α between 0.8 and 1.2 × arctan μ until the bracket is < resolution × α."""
-    low, high = 0.8 * math.atan(FRICTION), 1.2 * math.atan(FRICTION)
+def incline_threshold(engine, resolution=RESOLUTION):
+    """Bisection on α between 0.98 and 1.02 × arctan μ until the bracket is < resolution × α."""
+    low, high = 0.98 * math.atan(FRICTION), 1.02 * math.atan(FRICTION)
     history = []
     for tilt in (low, high):
-        sliding, displacement = slides(tilt, engine)
-        history.append((tilt, sliding, displacement))
+        sliding, velocity = slides(tilt, engine)
+        history.append((tilt, sliding, velocity))
         if sliding != (tilt == high):
             raise RuntimeError(f"friction: bracket not valid at α = {tilt:.4f} (slides = {sliding})")
     while high - low > resolution * 0.5 * (low + high):
         middle = 0.5 * (low + high)
-        sliding, displacement = slides(middle, engine)
-        history.append((middle, sliding, displacement))
+        sliding, velocity = slides(middle, engine)
+        history.append((middle, sliding, velocity))
         if sliding:
             high = middle
         else:
@@ -121,29 +193,32 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
     threshold, bracket, history = incline_threshold(engine)
     expected_tilt = math.atan(FRICTION)
     results.append(core.make_result(
-        "friction.incline_threshold_angle", threshold, expected_tilt, 0.01 * expected_tilt,
-        "bisection to a bracket < 1 % of α: the midpoint is within 0.5 % of any α inside it, 1 % allowed",
+        "friction.incline_threshold_angle", threshold, expected_tilt, 0.005 * expected_tilt,
+        "bisection to a bracket < 0.2 % of α: the midpoint is within 0.1 % of the threshold; 0.5 % allowed",
         "abs", {"tan_threshold": math.tan(threshold), "mu": FRICTION, "bracket": bracket,
-                "history (α, slides, displacement)": history}))
+                "history (α, slides, final velocity)": history}))
     deceleration, slide = sliding_deceleration(engine)
     results.append(core.make_result(
-        "friction.sliding_deceleration", deceleration, FRICTION * GRAVITY, 0.005 * FRICTION * GRAVITY,
-        "0.5 %: the normal force fluctuates with the block's small rocking; N = m g on average", "abs",
+        "friction.sliding_deceleration", deceleration, FRICTION * GRAVITY, 5e-4 * FRICTION * GRAVITY,
+        "0.05 %: 9 × the measured 5.5e-5 (the normal force fluctuates with the block's small rocking; "
+        "N = m g on average)", "abs",
         {"fit_window": "0.8 to 0.2 of the initial speed"}))
     normal_speed = 0.1
     velocity, _, _ = disc_impact(engine, 0.0, normal_speed)
-    restitution_estimate = velocity[1] / normal_speed
-    tangential_speed = 5.0 * FRICTION * (1.0 + restitution_estimate) * normal_speed
+    normal_restitution = velocity[1] / normal_speed
+    tangential_speed = 5.0 * FRICTION * (1.0 + normal_restitution) * normal_speed
     velocity, omega, simulation = disc_impact(engine, tangential_speed, normal_speed)
-    restitution = velocity[1] / normal_speed
-    coulomb = tangential_speed - FRICTION * (1.0 + restitution) * normal_speed
-    impulse = FRICTION * (1.0 + restitution) * normal_speed
+    impulse = FRICTION * (1.0 + normal_restitution) * normal_speed
+    coulomb = tangential_speed - impulse
     model = simulation.model
     radius = 0.005
     results.append(core.make_result(
-        "friction.oblique_disc.tangential_velocity", float(velocity[0]), coulomb, 0.02 * impulse,
-        "2 % of the friction impulse: the Cundall–Strack spring needs ~1 step (dt = T/50) to reach μN", "abs",
-        {"u0": tangential_speed, "normal_restitution": restitution, "omega": omega,
+        "friction.oblique_disc.tangential_velocity", float(velocity[0]), coulomb, DISC_TOLERANCE * impulse,
+        "rigid-body Coulomb result with e from a separate head-on (u0 = 0) impact: the tangential "
+        "motion may change neither the normal impulse nor μ N; 5e-4 of the friction impulse, "
+        "9 × the measured 5.5e-5", "abs",
+        {"u0": tangential_speed, "normal_restitution (head-on run)": normal_restitution,
+         "normal_restitution (oblique run)": velocity[1] / normal_speed, "omega": omega,
          "omega_rigid_coulomb (J ω = μ(1+e) m v_n R)": impulse * model.mass[0] * radius / model.inertia[0],
          "gross_sliding_margin u0 / (3 μ (1 + e) v_n)": tangential_speed / (3 * impulse)}))
     figure, axis = core.new_figure(figsize=(6, 4))

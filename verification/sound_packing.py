@@ -62,7 +62,7 @@ AMPLITUDE = 0.002
 STACKED_TOLERANCE = 2e-5
 """Relative speed error allowed in the stacked packings: 2.3 × the largest measured (8.5e-6,
 aspect 2 along y, δ0 = 4e-3; most are 1e-8..2e-6, the resolution of the zero crossings). l = a
-instead of a − δ would move the speed by −δ0/2: −5e-5 at δ0 = 1e-3, −2e-4 at 4e-3."""
+instead of a − δ would move the speed by −δ0/2: −5e-4 at δ0 = 1e-3, −2e-3 at 4e-3 (measured −2.0e-3)."""
 BOND_TOLERANCE = 1e-4
 """Relative speed error allowed in the running bond: 5.6 × the largest measured (1.8e-5 at
 δ0 = 4e-3, 7e-6 at 1e-3: the free sides and the w/2 overlaps' 1e-5 asymmetry from the open
@@ -220,7 +220,7 @@ def stacked_result(aspect, axis, precompression, mode, engine) -> core.CheckResu
         f"sound_packing.stacked.aspect_{aspect:g}.along_{'xy'[axis]}.precompression_{precompression:g}",
         speed / c - 1.0, 0.0, STACKED_TOLERANCE,
         "2.3 × the largest error measured in these packings (8.5e-6); l = a instead of a − δ would "
-        "move the speed by −δ0/2 (−5e-5 and −2e-4)", "abs",
+        "move the speed by −δ0/2 (−5e-4 and −2e-3)", "abs",
         details | {"speed": speed, "expected_speed": c,
                    "speed if l were a at the pre-compressed state (c (1 - δ0/2))": c * (1 - precompression / 2)})
 

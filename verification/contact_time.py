@@ -18,6 +18,8 @@ from verification.collisions import APPROACH_SPEED, CONFIGURATIONS, measure, ref
 
 GEAR_VALUES = (3, 4, 5, 6)
 FRACTIONS = {"quick": (1 / 10, 1 / 20, 1 / 50, 1 / 100), "full": (1 / 5, 1 / 10, 1 / 20, 1 / 50, 1 / 100, 1 / 200)}
+VERLET_TOLERANCE = 2e-4
+"""Relative deviation allowed from the linear oscillator's Verlet contact-time error."""
 ERROR_FLOOR = 1e-11
 """Relative errors below this are at the rounding level of the window refinement (times
 ~1e-4 s resolved in float64 with ~1e2 steps of summation) and are left out of fits."""
@@ -67,10 +69,11 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
             "3-value Gear is velocity Verlet: global order 2 (brief: assert >= 1.8)", "at_least",
             details, (figure_path,), seconds))
         at_hundred = [abs(error) for fraction, error, _ in table[configuration][3] if math.isclose(fraction, 0.01)][0]
-        bound = float(fit(0.01))
+        verlet = (math.pi * 0.01) ** 2 / 24
         results.append(core.make_result(
-            f"contact_time.{configuration}.gear3_error_at_T_over_100", at_hundred, bound, bound,
-            "at most twice the fitted C (dt/T)^p at T/100 (least-squares scatter of the fit)", "at_most",
+            f"contact_time.{configuration}.gear3_error_at_T_over_100", at_hundred, verlet, VERLET_TOLERANCE * verlet,
+            "velocity Verlet's discrete frequency sin(ω̃ dt/2) = ω dt/2 shortens a half period by (ω dt)²/24, "
+            "ω dt = π dt/T; 2e-4 of it: 10 × the measured deviation (2e-5, the law's O(δ/a) hardening)", "abs",
             {"fit_constant": fit.constant, "fit_order": fit.order}, (figure_path,), 0.0))
         info = setup(configuration)
         depth_ratio = APPROACH_SPEED * math.sqrt(info.relative_mass / core.YOUNGS_MODULUS) / core.SIDE

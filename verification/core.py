@@ -66,7 +66,25 @@ class CheckResult:
     figures: tuple[str, ...] = ()
     seconds: float = 0.0
 
+    def margin(self) -> tuple[float, float, float]:
+        """(measured error, allowed, allowed / error) as the report lists them.
+
+        ``abs``: the error is |measured − expected|, allowed the tolerance; ``at_most``: the
+        error is the measured value, allowed ``expected + tolerance``; ``at_least``: the
+        "error" is the measured value (an order, a fraction), allowed ``expected − tolerance``,
+        and the ratio is measured / allowed (how far above the requirement).
+        """
+        if self.comparison == "abs":
+            error, allowed = abs(self.measured - self.expected), self.tolerance
+        elif self.comparison == "at_most":
+            error, allowed = abs(self.measured), self.expected + self.tolerance
+        else:
+            error, allowed = self.measured, self.expected - self.tolerance
+            return error, allowed, (error / allowed if allowed else math.inf)
+        return error, allowed, (allowed / error if error else math.inf)
+
     def as_dict(self) -> dict:
+        error, allowed, ratio = self.margin()
         return {
             "name": self.name,
             "measured": self.measured,
@@ -75,6 +93,9 @@ class CheckResult:
             "tolerance_reason": self.tolerance_reason,
             "passed": self.passed,
             "comparison": self.comparison,
+            "error": error,
+            "allowed": allowed,
+            "ratio": ratio,
             "details": _jsonable(self.details),
             "figures": list(self.figures),
             "seconds": self.seconds,

@@ -47,8 +47,9 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
     for gear in GEAR_VALUES:
         fit = contact_fits["free"][gear]
         results.append(core.make_result(
-            f"integrator_order.contact_time.gear{gear}", fit.order, 1.8, 0.0,
-            "reported; asserted only >= 1.8: no Gear variant may fall below the 3-value scheme's order 2",
+            f"integrator_order.contact_time.gear{gear}", fit.order, 1.8 if gear == 3 else 3.0, 0.0,
+            "Gear 3 (velocity Verlet): order 2, at least 1.8; Gear 4-6: at least 3, the 4-value scheme's "
+            "order (higher nominal orders are cut to ~3.3 by the force's kink at first touch)",
             "at_least", {"nominal_order": gear - 1, "rows (dt/T, error, s)": contact_table["free"][gear]}))
     for gear in GEAR_VALUES:
         fit = restitution_fits[gear]

@@ -28,9 +28,9 @@ FRACTIONS = {"quick": (1 / 20, 1 / 50, 1 / 100, 1 / 200, 1 / 400),
 FIT_BELOW = 1 / 40
 """Orders are fitted over dt/T <= 1/40: at coarser steps the error changes sign (the phase of
 first touch within a step matters), no longer in the asymptotic regime."""
-RESTITUTION_TOLERANCE = 1e-3
-"""Engine e at the finest step vs the reference: three significant digits, the precision the
-paper quotes (e = 0.65)."""
+RESTITUTION_TOLERANCE = 3e-5
+"""Engine e at the finest step vs the reference: 10 × the largest error measured there
+(3e-6, γ = 0.6 at dt = T/200 in full mode; 7e-7..3e-6 over the six cases)."""
 
 
 def onset_error_bound(zeta: float, fraction: float) -> float:
@@ -81,7 +81,7 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
                        "delta_max_over_a": APPROACH_SPEED * math.sqrt(info.relative_mass / core.YOUNGS_MODULUS) / core.SIDE}
             results.append(core.make_result(
                 f"restitution.{configuration}.gamma_{damping}.exact_rate", finest, reference,
-                RESTITUTION_TOLERANCE, f"three significant digits (the paper's precision) at dt = T/{round(1 / rows['exact'][-1][0])}",
+                RESTITUTION_TOLERANCE, f"10 × the largest error measured at the finest dt (3e-6) at dt = T/{round(1 / rows['exact'][-1][0])}",
                 "abs", details))
             bound = onset_error_bound(zeta, 0.01)
             results.append(core.make_result(

@@ -110,16 +110,22 @@ def write_report(results, out_dir, mode, engine, timings, total_seconds, accurac
         f"total wall-clock {total_seconds:.0f} s (Python {platform.python_version()}).",
         "Regenerate with `refdem verify --" + mode + " --out DIR`.",
         "",
+        "Per check: the measured error, what the rule allows, and their ratio: allowed / error for "
+        "`abs` and `at_most` (how much room the tolerance leaves), measured / required for `at_least` "
+        "(orders and preconditions). A ratio above 10 is explained in the tolerance's reason.",
+        "",
     ]
     for module in dict.fromkeys(result.name.split(".")[0] for result in results):
         members = [result for result in results if result.name.split(".")[0] == module]
         lines += [f"## {module} ({timings.get(module, 0.0):.1f} s)", "",
-                  "| check | measured | expected | tolerance | rule | passed | why this tolerance |",
-                  "|---|---|---|---|---|---|---|"]
+                  "| check | measured | expected | tolerance | rule | error | allowed | ratio | passed | why this tolerance |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
         for result in members:
+            error, allowed, ratio = result.margin()
             lines.append(
                 f"| `{result.name}` | {result.measured:.6g} | {result.expected:.6g} | {result.tolerance:.3g} | "
-                f"{result.comparison} | {'yes' if result.passed else '**NO**'} | {result.tolerance_reason} |")
+                f"{result.comparison} | {error:.3g} | {allowed:.3g} | {ratio:.3g} | "
+                f"{'yes' if result.passed else '**NO**'} | {result.tolerance_reason} |")
         figures = dict.fromkeys(path for result in members for path in result.figures)
         for path in figures:
             lines += ["", f"![{module}]({Path(path).name})"]

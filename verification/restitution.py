@@ -30,7 +30,7 @@ FIT_BELOW = 1 / 40
 first touch within a step matters), no longer in the asymptotic regime."""
 RESTITUTION_TOLERANCE = 3e-5
 """Engine e at the finest step vs the reference: 10 × the largest error measured there
-(3e-6, γ = 0.6 at dt = T/200 in full mode; 7e-7..3e-6 over the six cases)."""
+(3e-6 at dt = T/800 in full mode, 7e-7..3e-6 over the six cases; quick stops at T/400, where the order-2 error is up to 4 × larger)."""
 
 
 def onset_error_bound(zeta: float, fraction: float) -> float:

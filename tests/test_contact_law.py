@@ -60,14 +60,17 @@ def test_the_normal_force_broadcasts_and_stays_non_negative_with_the_cap(damping
             assert np.all(dissipative <= cap * elastic)
 
 
-def test_elastic_force_of_face_to_face_squares_is_young_modulus_times_depth():
+def test_elastic_force_of_face_to_face_squares_hardens_with_depth():
     side, depth, youngs_modulus = 0.01, 1e-4, 1.0e7
-    # two equal squares face to face: lever arms equal r, l = 4 r r/(2 r) = 2 r = side - depth
+    # two equal squares face to face: the overlap centroid lies (side - depth)/2 from both
+    # centres, l = 4 r r/(2 r) = 2 r = side - depth, so F = Y side depth / (side - depth):
+    # Y depth (1 + depth/side + ...), 1 % above the linear Y depth at depth/side = 1e-2
     lever = 0.5 * (side - depth)
     length = law.characteristic_length(lever, lever, False, False)
     assert length == pytest.approx(side - depth, rel=1e-15)  # one rounding per operation
-    force = law.elastic_force(youngs_modulus, side * depth, side)
-    assert force == pytest.approx(youngs_modulus * depth, rel=1e-15)
+    force = law.elastic_force(youngs_modulus, side * depth, length)
+    assert force == pytest.approx(youngs_modulus * side * depth / (side - depth), rel=1e-15)
+    assert force / (youngs_modulus * depth) - 1.0 == pytest.approx(depth / (side - depth), rel=1e-12)
 
 
 def test_characteristic_length_general_and_wall_limits():

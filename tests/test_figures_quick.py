@@ -44,7 +44,12 @@ def test_every_figure_is_written(quick_figures):
     for name in EXPECTED_FILES:
         path = quick_figures / name
         assert path.exists() and path.stat().st_size > 0, name
-    assert "×1.7" in (quick_figures / "results.md").read_text()
+    # the measured strength ratio in results.md is the one the run folders give
+    solid = dict(monomers=1, constriction=0.0)
+    ratio = peak_sigma1(quick_figures, elongation=1.8, **solid) / peak_sigma1(quick_figures, elongation=1.0, **solid)
+    row = next(line for line in (quick_figures / "results.md").read_text().splitlines()
+               if line.startswith("| elongation 1.0 → 1.8, solid dodecagons |"))
+    assert row.rstrip(" |").rsplit("|", 1)[1].strip() == f"×{ratio:.3f}"
 
 
 def test_strength_grows_with_elongation(quick_figures):

@@ -7,6 +7,7 @@ report (``docs/verification``), which also runs the accuracy-cost study
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import json
 import platform
@@ -14,6 +15,7 @@ import time
 import traceback
 from pathlib import Path
 
+from refdem.io import atomic_write_text
 from verification import core
 
 CHECKS = (
@@ -93,21 +95,33 @@ def run_suite(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE, checks=CHEC
 
 
 def write_report(results, out_dir, mode, engine, timings, total_seconds, accuracy_summary=None) -> None:
-    """``results.json`` (everything) and ``report.md`` (a table per check module)."""
+    """``results.json`` (everything) and ``report.md`` (a table per check module, rendered from
+    ``results.json`` by :func:`report_markdown`, so that the committed pair always agrees)."""
     out_dir = Path(out_dir)
     payload = {
         "mode": mode, "engine": engine, "total_seconds": total_seconds, "timings": timings,
         "python": platform.python_version(), "machine": platform.machine(),
         "passed": all(result.passed for result in results),
+        "accuracy_summary": accuracy_summary,
         "results": [result.as_dict() for result in results],
     }
-    (out_dir / "results.json").write_text(json.dumps(payload, indent=1, default=str))
+    text = json.dumps(payload, indent=1, default=str)
+    atomic_write_text(out_dir / "results.json", text)
+    atomic_write_text(out_dir / "report.md", report_markdown(json.loads(text)))
+
+
+def report_markdown(payload: dict) -> str:
+    """The Markdown report of a ``results.json`` payload."""
+    fields = {field.name for field in dataclasses.fields(core.CheckResult)}
+    results = [core.CheckResult(**{key: value for key, value in entry.items() if key in fields})
+               for entry in payload["results"]]
+    mode, engine, timings = payload["mode"], payload["engine"], payload["timings"]
     failed = [result for result in results if not result.passed]
     lines = [
         f"# refdem verification report ({mode})",
         "",
         f"Engine `{engine}`; {len(results) - len(failed)}/{len(results)} checks passed; "
-        f"total wall-clock {total_seconds:.0f} s (Python {platform.python_version()}).",
+        f"total wall-clock {payload['total_seconds']:.0f} s (Python {payload['python']}).",
         "Regenerate with `refdem verify --" + mode + " --out DIR`.",
         "",
         "Per check: the measured error, what the rule allows, and their ratio: allowed / error for "
@@ -133,6 +147,6 @@ def write_report(results, out_dir, mode, engine, timings, total_seconds, accurac
         for error in errors:
             lines += ["", f"Error: `{error}`"]
         lines.append("")
-    if accuracy_summary is not None:
-        lines += ["## accuracy cost", "", f"See [accuracy_cost.md](accuracy_cost.md). {accuracy_summary}", ""]
-    (out_dir / "report.md").write_text("\n".join(lines))
+    if payload.get("accuracy_summary") is not None:
+        lines += ["## accuracy cost", "", f"See [accuracy_cost.md](accuracy_cost.md). {payload['accuracy_summary']}", ""]
+    return "\n".join(lines)

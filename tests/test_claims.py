@@ -1,0 +1,43 @@
+"""The numbers of the documents agree with the committed outputs they report.
+
+Each registered claim (``verification.claims.CLAIMS``: document, block, generator) is one
+test: the block in the document must be exactly what the generator renders from the committed
+run folders and ``results.json``. A missing document, block or output is a failure, never a
+skip. ``python -m verification.claims --write`` rewrites the blocks after new runs.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from verification import claims
+
+
+@pytest.mark.parametrize("claim", claims.CLAIMS, ids=lambda claim: f"{claim.document}:{claim.block or 'all'}")
+def test_document_block_matches_the_committed_outputs(claim):
+    text = (claims.ROOT / claim.document).read_text()
+    assert claims.current_block(text, claim.block) == claim.generator().strip("\n"), (
+        f"{claim.document} [{claim.block or 'whole document'}] disagrees with the committed outputs; "
+        "rerun `python -m verification.claims --write` after checking the new numbers")
+
+
+def test_every_registered_block_has_its_markers():
+    for claim in claims.CLAIMS:
+        if claim.block is not None:
+            text = (claims.ROOT / claim.document).read_text()
+            claims.current_block(text, claim.block)
+
+
+def test_a_changed_number_is_detected():
+    claim = next(claim for claim in claims.CLAIMS if claim.block == "medium-claims")
+    text = (claims.ROOT / claim.document).read_text()
+    block = claims.current_block(text, claim.block)
+    changed = block.replace("×1.24", "×1.25", 1)
+    assert changed != block
+    assert claims.current_block(claims.replaced(text, claim.block, changed), claim.block) != claim.generator()
+
+
+def test_a_peak_at_the_last_sample_is_no_peak_within_the_run():
+    run = claims.RunSummary(2.0e4, 0.05, 0.045, 0.05, 3.0e5)
+    assert not run.peak_within_run
+    assert claims._peak_text(run).startswith("no peak within the run")

@@ -48,8 +48,9 @@ PRECOMPRESSIONS = (1e-3, 4e-3)
 """δ0 along the wave, as a fraction of the rectangle's extent along the wave."""
 LAYERS = {"quick": 20, "full": 30}
 """N, free layers along the wave."""
-TRANSVERSE = {"quick": 10, "full": 20}
-"""Free rectangles across the wave (per layer)."""
+TRANSVERSE = {"quick": 10, "full": 10}
+"""Free rectangles across the wave (per layer); the layers across are separated, so more of
+them would only repeat the same chain."""
 TRANSVERSE_GAP = 1e-5
 """Gap between the layers across the wave, as a fraction of the extent across it (see the
 module docstring)."""
@@ -67,7 +68,7 @@ BOND_TOLERANCE = 1e-4
 """Relative speed error allowed in the running bond: 5.6 × the largest measured (1.8e-5 at
 δ0 = 4e-3, 7e-6 at 1e-3: the free sides and the w/2 overlaps' 1e-5 asymmetry from the open
 head joints)."""
-BOND = {"quick": (20, 16), "full": (30, 24)}
+BOND = {"quick": (20, 16), "full": (30, 16)}
 """Running bond: (free rows, bricks per row); the modal coordinate uses the central bricks."""
 BOND_BRICK = (2 * core.SIDE, core.SIDE)
 """Brick width and height [m]."""

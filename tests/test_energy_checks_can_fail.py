@@ -45,11 +45,6 @@ def hysteretic_law(request, monkeypatch):
     return request.param
 
 
-@pytest.fixture
-def energy_creating_law(monkeypatch):
-    monkeypatch.setattr(contact, "elastic_force", HystereticElastic(contact.elastic_force, "recession"))
-
-
 def _by_name(results):
     return {result.name: result for result in results}
 
@@ -72,6 +67,6 @@ def test_oblique_checks_fail_for_a_hysteretic_law(hysteretic_law):
         assert not by_name[f"energy_balance.oblique.{force_point}.converged_net_work"].passed
 
 
-def test_gas_check_fails_for_an_energy_creating_law(energy_creating_law):
+def test_gas_check_fails_for_a_hysteretic_law(hysteretic_law):
     results, table = energy_balance.gas("quick", core.DEFAULT_ENGINE)
-    assert not _by_name(results)["energy_balance.gas.law_creates_no_energy"].passed
+    assert not _by_name(results)["energy_balance.gas.law_net_work_bounded"].passed

@@ -243,9 +243,9 @@ def readme_verification() -> str:
         f"{measured('energy_balance.head_on.net_work_order'):.2f}; the law's net work in an oblique corner impact is "
         f"{measured('energy_balance.oblique.centroid.converged_net_work'):+.2g} of the kinetic energy with the "
         f"centroid force point and {measured('energy_balance.oblique.chord_midpoint.converged_net_work'):+.2g} "
-        "with the chord midpoint (the paper's law is not conservative); in a gas of polygons it is "
-        f"{measured('energy_balance.gas.net_work_converged_in_dt'):+.2g}; a test injects a hysteretic law and these "
-        "checks fail;",
+        "with the chord midpoint (the paper's law is not conservative); in a gas of 100 polygons it stays within "
+        f"{measured('energy_balance.gas.law_net_work_bounded'):.2g} of the initial kinetic energy at every "
+        "contact-free moment; a test injects a hysteretic law and these checks fail;",
         f"- friction: sticking threshold tan α = {math.tan(measured('friction.incline_threshold_angle')):.4f} "
         "(μ = 0.6, bracketed to 0.2 %, from a block started in static equilibrium), sliding deceleration μg to "
         f"{abs(measured('friction.sliding_deceleration') / 5.886 - 1):.1g}, the rigid-body Coulomb result for an "

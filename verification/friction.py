@@ -24,6 +24,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from refdem.history import ContactMemory, pair_keys
 from refdem.simulation import Simulation
 from verification import core
 
@@ -46,7 +47,7 @@ def floor_body(width=0.2):
     return core.body("floor", {"rectangle": [width, 0.01]}, (0.0, -0.005), kind="fixed", wall=True)
 
 
-def block_scene(tilt, velocity=0.0, tangential_damping=0.0, dt_fraction=0.05):
+def block_scene(tilt, velocity=0.0):
     """A square of side a resting on the floor at its equilibrium depth under g cos α.
 
     Wall contact: l = 4 r_p = 2 a, so F = Y a δ / (2 a) = Y δ / 2 and δ_eq = 2 m g cos α / Y.
@@ -57,7 +58,7 @@ def block_scene(tilt, velocity=0.0, tangential_damping=0.0, dt_fraction=0.05):
     bodies = [core.body("block", core.square_shape(), (0.0, a / 2 - depth), (velocity, 0.0)), floor_body()]
     return core.scene(bodies, ["gravity", "normal_elastic", "normal_damping", "friction", "walls"],
                       gravity=[GRAVITY * math.sin(tilt), -GRAVITY * math.cos(tilt)], friction=FRICTION,
-                      damping=0.3, tangential_damping=tangential_damping, dt_fraction=dt_fraction)
+                      damping=0.3)
 
 
 SLAB = (4 * core.SIDE, 0.25 * core.SIDE)
@@ -88,8 +89,6 @@ def preload_spring(simulation: Simulation) -> None:
     and angular accelerations vanish (four Newton steps with a finite-difference Jacobian).
     The integrator then restarts from the accelerations there.
     """
-    from refdem.history import ContactMemory, pair_keys
-
     model = simulation.model
     contacts = simulation.contact_evaluation().contacts
     if contacts is None or contacts.count != 1:

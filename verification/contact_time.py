@@ -66,7 +66,7 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
         fit = fits[configuration][3]
         results.append(core.make_result(
             f"contact_time.{configuration}.gear3_order", fit.order, 2.0, 0.2,
-            "3-value Gear is velocity Verlet: global order 2 (brief: assert >= 1.8)", "at_least",
+            "3-value Gear is velocity Verlet: global order 2; at least 1.8 (a fit over two decades)", "at_least",
             details, (figure_path,), seconds))
         at_hundred = [abs(error) for fraction, error, _ in table[configuration][3] if math.isclose(fraction, 0.01)][0]
         verlet = (math.pi * 0.01) ** 2 / 24

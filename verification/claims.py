@@ -236,9 +236,17 @@ def readme_verification() -> str:
         f"without it {measured('restitution.formula_without_cutoff.zeta_0.15'):.4f}), the backward area rate "
         "biased at O(dt);",
         f"- sound speed √(Y/ρ) = 61.55 m/s in stacked rectangle packings (aspect ratios 1, 2, 3, along x and y, "
-        f"δ0/a = 1e-3 and 4e-3) to {max(abs(entry['measured']) for entry in stacked):.1g}, and the derived "
-        f"{detail(bonds[-1]['name'], 'expected_speed'):.2f} m/s across the bed joints of a running bond to "
-        f"{max(abs(entry['measured']) for entry in bonds):.1g} (derivation: `docs/sound_speed.md`);",
+        f"δ0/a = 1e-3 and 4e-3) within a relative {max(abs(entry['measured']) for entry in stacked):.1g}, and the "
+        f"derived {detail(bonds[-1]['name'], 'expected_speed'):.2f} m/s across the bed joints of a running bond "
+        f"within {max(abs(entry['measured']) for entry in bonds):.1g} (derivation: `docs/sound_speed.md`);",
+        f"- c-0 % four-monomer cluster = solid dodecagon (mass, centre, inertia to "
+        f"{max(measured(f'composite_vs_solid.{key}') for key in ('mass', 'centre', 'inertia')):.0e}; collisions to "
+        f"{max(entry['measured'] for name, entry in by_name.items() if name.endswith('.response')):.0e}); with the "
+        "monomer-based characteristic length the contact time "
+        f"({1e3 * detail('composite_vs_solid.monomer_length_matches_2Y', 'composite_monomer_Y'):.3f} ms) is close to "
+        f"the solid's at 2Y ({1e3 * detail('composite_vs_solid.monomer_length_matches_2Y', 'solid_2Y'):.3f} ms), not "
+        f"at Y ({1e3 * detail('composite_vs_solid.monomer_length_matches_2Y', 'solid_Y'):.3f} ms), the paper's "
+        "observation;",
         f"- energy, measured from the motion: the head-on collision's net work vanishes at order "
         f"{measured('energy_balance.head_on.net_work_order'):.2f}; the law's net work in an oblique corner impact is "
         f"{measured('energy_balance.oblique.centroid.converged_net_work'):+.2g} of the kinetic energy with the "
@@ -278,7 +286,7 @@ def _markers(block: str) -> tuple[str, str]:
 def current_block(text: str, block: str | None) -> str:
     """The text of ``block`` in a document's ``text``; raises ValueError when it is missing."""
     if block is None:
-        return text
+        return text.strip("\n")
     start, end = _markers(block)
     if text.count(start) != 1 or text.count(end) != 1:
         raise ValueError(f"block {block!r} must appear exactly once (markers {start!r} … {end!r})")

@@ -6,3 +6,10 @@ the cell-list candidate pairs, :mod:`~refdem.compiled.law` the contact law of
 :mod:`~refdem.compiled.engine` the Python side used by :class:`refdem.simulation.Simulation`
 with ``engine="compiled"``.
 """
+
+import os
+
+# Threads that wait between two steps sleep instead of spinning (GNU OpenMP spins by default,
+# which burns a core that other runs of a sweep, or other jobs, need). Set before numba
+# starts its threads; a value the user set is kept.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")

@@ -14,11 +14,16 @@ from __future__ import annotations
 import statistics
 import time
 
+from dataclasses import replace
+
 import numba
 import numpy as np
+import pytest
 
 import gates
 from test_engine_step import SCALING_COUNTS, check_packing, packed_scene, step_seconds
+from refdem.biaxial import PAPER_CELL, cell_scene
+from refdem.compiled.engine import set_threads
 from refdem.scene import Scene
 from refdem.simulation import Simulation
 
@@ -84,3 +89,22 @@ def test_compiled_cluster_packing_at_1400(benchmark):
     print(f"\nN = 1400 four-monomer c-30 % clusters ({simulation.model.monomer_count} monomers, "
           f"{simulation.state.contact_count} contacts): {1e3 * statistics.median(samples['c-30']):.2f} ms/step (wall clock)")
     benchmark.pedantic(simulation.step, rounds=10)
+
+
+@pytest.mark.parametrize("variant", ["solid", "c30"])
+def test_paper_cell_20000_steps(benchmark, variant):
+    """20 000 steps of the paper's 1400-particle cell (its preparation: every effect, the
+    servo), one thread: the per-step cost behind the projected paper-run times."""
+    cell = PAPER_CELL if variant == "solid" else replace(PAPER_CELL, constriction=0.3, monomers=4)
+    simulation = Simulation(cell_scene(cell, "preparation"), engine="compiled")
+    threads = numba.get_num_threads()
+    set_threads(1)
+    try:
+        simulation.run(steps=200)
+        wall, cpu = time.perf_counter(), time.process_time()
+        benchmark.pedantic(simulation.run, kwargs={"steps": 20000}, rounds=1, iterations=1)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    finally:
+        set_threads(threads)
+    print(f"\npaper cell {variant} ({simulation.model.monomer_count} monomers, {simulation.state.contact_count} "
+          f"contacts at the end), 1 thread: {1e3 * wall / 20000:.2f} ms/step wall, {1e3 * cpu / 20000:.2f} ms/step CPU")

@@ -171,23 +171,35 @@ def _distance_to_outline(work, point_x, point_y, outline, count):
 
 
 @njit(cache=True)
-def _polygon_centroid(work, outline, count):
-    """Area centroid of a polygon, relative to its first vertex and shifted back."""
-    origin_x = work[outline, 0]
-    origin_y = work[outline + 1, 0]
+def _shoelace(work, rows, count):
+    """Green's sums of the polygon in rows ``rows`` (x), ``rows + 1`` (y) of ``work``.
+
+    Returns (origin x, origin y, 2A, Σ (x_i + x_{i+1}) c_i, Σ (y_i + y_{i+1}) c_i) relative to
+    the first vertex (the origin), c_i the cross product of consecutive vertices: relative
+    coordinates keep the digits of a small polygon far from its reference point.
+    """
+    origin_x = work[rows, 0]
+    origin_y = work[rows + 1, 0]
     twice_area = 0.0
     sum_x = 0.0
     sum_y = 0.0
     for index in range(count):
         following = index + 1 if index + 1 < count else 0
-        ax = work[outline, index] - origin_x
-        ay = work[outline + 1, index] - origin_y
-        bx = work[outline, following] - origin_x
-        by = work[outline + 1, following] - origin_y
+        ax = work[rows, index] - origin_x
+        ay = work[rows + 1, index] - origin_y
+        bx = work[rows, following] - origin_x
+        by = work[rows + 1, following] - origin_y
         cross = ax * by - bx * ay
         twice_area += cross
         sum_x += (ax + bx) * cross
         sum_y += (ay + by) * cross
+    return origin_x, origin_y, twice_area, sum_x, sum_y
+
+
+@njit(cache=True)
+def _polygon_centroid(work, outline, count):
+    """Area centroid of a polygon, relative to its first vertex and shifted back."""
+    origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, outline, count)
     return origin_x + sum_x / (3.0 * twice_area), origin_y + sum_y / (3.0 * twice_area)
 
 
@@ -361,21 +373,7 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, p_centre, p_radius, need_midpoi
         if count < 3:
             return False
 
-    origin_x = work[vertices, 0]
-    origin_y = work[vertices + 1, 0]
-    twice_area = 0.0
-    sum_x = 0.0
-    sum_y = 0.0
-    for index in range(count):
-        following = index + 1 if index + 1 < count else 0
-        ax = work[vertices, index] - origin_x
-        ay = work[vertices + 1, index] - origin_y
-        bx = work[vertices, following] - origin_x
-        by = work[vertices + 1, following] - origin_y
-        cross = ax * by - bx * ay
-        twice_area += cross
-        sum_x += (ax + bx) * cross
-        sum_y += (ay + by) * cross
+    origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, vertices, count)
     area = 0.5 * twice_area
     if area <= TOUCHING_AREA_TOLERANCE * scale * scale:
         return False

@@ -166,6 +166,19 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
 
 
 @njit(cache=True)
+def _pose_from_nordsieck(nordsieck, free, dt, position, angle, velocity, angular_velocity):
+    """Write the free bodies' pose and velocities from rows 0 and 1 of ``nordsieck`` (in place)."""
+    for index in range(len(free)):
+        body = free[index]
+        position[body, 0] = nordsieck[0, index, 0]
+        position[body, 1] = nordsieck[0, index, 1]
+        angle[body] = nordsieck[0, index, 2]
+        velocity[body, 0] = nordsieck[1, index, 0] / dt
+        velocity[body, 1] = nordsieck[1, index, 1] / dt
+        angular_velocity[body] = nordsieck[1, index, 2] / dt
+
+
+@njit(cache=True)
 def _all_finite(position, angle, velocity, angular_velocity):
     for body in range(len(angle)):
         if not (np.isfinite(position[body, 0]) and np.isfinite(position[body, 1]) and np.isfinite(angle[body])
@@ -236,14 +249,7 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
     angle = angle.copy()
     velocity = velocity.copy()
     angular_velocity = angular_velocity.copy()
-    for index in range(free_count):
-        body = free[index]
-        position[body, 0] = predicted[0, index, 0]
-        position[body, 1] = predicted[0, index, 1]
-        angle[body] = predicted[0, index, 2]
-        velocity[body, 0] = predicted[1, index, 0] / dt
-        velocity[body, 1] = predicted[1, index, 1] / dt
-        angular_velocity[body] = predicted[1, index, 2] / dt
+    _pose_from_nordsieck(predicted, free, dt, position, angle, velocity, angular_velocity)
     for body in driven:
         position[body, 0] += velocity[body, 0] * dt
         position[body, 1] += velocity[body, 1] * dt
@@ -283,12 +289,8 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
             delta = accelerations[axis] * half_step_squared - predicted[2, index, axis]
             for row in range(values):
                 corrected[row, index, axis] = predicted[row, index, axis] + corrector[row] * delta
-        position[body, 0] = corrected[0, index, 0]
-        position[body, 1] = corrected[0, index, 1]
-        angle[body] = corrected[0, index, 2]
-        velocity[body, 0] = corrected[1, index, 0] / dt
-        velocity[body, 1] = corrected[1, index, 1] / dt
-        angular_velocity[body] = corrected[1, index, 2] / dt
+
+    _pose_from_nordsieck(corrected, free, dt, position, angle, velocity, angular_velocity)
 
     monomer_body_p = monomer_body[first]
     monomer_body_q = monomer_body[second]

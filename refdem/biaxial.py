@@ -13,13 +13,17 @@ variant and documented in ``docs/biaxial.md``:
    ``sigma3`` (checked every ``output_every`` steps, after at least ``min_settle_time``), or
    at ``max_settle_time``.
 3. **Compression** — the lid moves down at ``lid_speed`` (0.01 m/s); the side walls stay at
-   ``sigma3``. Strain ``eps1 = (h0 - h)/h0`` from that moment; the lid stress
-   ``sigma1 = F_lid / width`` is measured every ``output_every`` steps (paper: every 1000).
+   ``sigma3``. The compression continues the prepared state: positions, velocities, the Gear
+   integrator's Nordsieck vectors, the Cundall–Strack springs, the side walls' servo speeds and
+   the energy ledger carry over; only the lid's kind changes (servo → driven). Strain
+   ``eps1 = (h0 - h)/h0`` from that moment; the lid stress ``sigma1 = F_lid / width`` is
+   measured every ``output_every`` steps (paper: every 1000).
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -28,10 +32,19 @@ import numpy as np
 from refdem import paper_defaults, shapes
 from refdem.bodies import make_body_template
 from refdem.io import load_npz, save_npz
+from refdem.run_summary import write_summary
+from refdem import observables
 from refdem.runner import run_with_output
 from refdem.scene import (CHARACTERISTIC_LENGTHS, BodySpec, ContactLaw, Integration, Output, Scene,
                           SceneError, _choice, _integer, _number)
-from refdem.simulation import Simulation, preferred_engine
+from refdem.simulation import Simulation, SimulationError, preferred_engine
+from refdem.state import State
+
+PREPARED_STATE_PREFIX = "state_"
+"""Keys of ``prepared.npz`` holding the full simulation state at the end of the preparation."""
+
+PREPARATIONS = ("servo", "frictionless")
+"""How the packing is compacted: with the cell's friction, or with μ = 0 (see BiaxialCell)."""
 
 WALL_THICKNESS_FACTOR = 4.0
 """Walls are this many base radii thick: far thicker than any overlap, so nothing tunnels."""
@@ -68,6 +81,15 @@ class BiaxialCell:
         Steps between samples (paper: 1000).
     settle_speed, min_settle_time, max_settle_time : float
         End of the preparation: rms speed [m/s] and time bounds [s].
+    preparation : {"servo", "frictionless"}
+        ``"servo"``: the packing is compacted with the cell's friction ``friction``;
+        ``"frictionless"``: with μ = 0 (a denser packing), the cell's μ from the start of the
+        compression.
+    gear_values : {3, 5}
+        Values of the Gear predictor–corrector (paper: 3).
+    tangential_damping : float
+        Viscous damping of the Cundall–Strack spring (docs/model.md, contact law); 0 leaves
+        the spring undamped.
     """
 
     particles: int = paper_defaults.PARTICLES
@@ -91,6 +113,9 @@ class BiaxialCell:
     friction: float = paper_defaults.FRICTION
     damping: float = paper_defaults.DAMPING
     servo_mass_factor: float = paper_defaults.SERVO_MASS_FACTOR
+    preparation: str = "servo"
+    gear_values: int = 3
+    tangential_damping: float = 0.0
 
     def __post_init__(self):
         check_cell_values(asdict(self))
@@ -132,6 +157,9 @@ CELL_SCHEMA = {
     "friction": lambda value, where: _number(value, where, non_negative=True),
     "damping": lambda value, where: _number(value, where, non_negative=True),
     "servo_mass_factor": lambda value, where: _number(value, where, positive=True),
+    "preparation": lambda value, where: _choice(value, PREPARATIONS, where),
+    "gear_values": lambda value, where: _choice(value, (3, 5), where),
+    "tangential_damping": lambda value, where: _number(value, where, non_negative=True),
 }
 """BiaxialCell field -> parser ``(value, where) -> value`` raising SceneError that names
 ``where`` (the scene's parsers: wrong types, NaN and inf, values out of range)."""
@@ -275,9 +303,11 @@ def cell_scene(cell: BiaxialCell, phase: str, particle_state=None, wall_state=No
     return Scene(
         bodies=tuple(walls + particles),
         effects=frozenset({"gravity", "normal_elastic", "normal_damping", "friction", "walls", "pressure_servo"}),
-        contact=ContactLaw(youngs_modulus=cell.youngs_modulus, damping=cell.damping, friction=cell.friction,
+        contact=ContactLaw(youngs_modulus=cell.youngs_modulus, damping=cell.damping,
+                           friction=0.0 if phase == "preparation" and cell.preparation == "frictionless" else cell.friction,
+                           tangential_damping=cell.tangential_damping,
                            characteristic_length=cell.characteristic_length),
-        integration=Integration(dt_fraction=cell.dt_fraction),
+        integration=Integration(dt_fraction=cell.dt_fraction, gear_values=cell.gear_values),
         output=Output(every=cell.output_every),
         gravity=(0.0, -cell.gravity),
         density=cell.density,
@@ -296,7 +326,8 @@ def cell_dimensions(simulation: Simulation, thickness: float) -> tuple[float, fl
 
 
 def cell_observer(thickness: float, initial_height: float | None):
-    """Observer adding the cell's strain, stresses and volume to every CSV row."""
+    """Observer adding the cell's strain, stresses and volume to every CSV row, and the
+    observables of the contact network averaged over the cell (:mod:`refdem.observables`)."""
 
     def observe(simulation: Simulation) -> dict:
         width, height = cell_dimensions(simulation, thickness)
@@ -312,6 +343,7 @@ def cell_observer(thickness: float, initial_height: float | None):
         }
         if initial_height is not None:
             row["strain"] = (initial_height - height) / initial_height
+        row.update(observables.observe(simulation, width * height).columns())
         return row
 
     return observe
@@ -338,7 +370,8 @@ def _rms_speed(simulation: Simulation) -> float:
 def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: str | None = None) -> dict:
     """Run (or reload) the preparation; returns the prepared state (``prepared.npz``).
 
-    ``engine`` defaults to :func:`refdem.simulation.preferred_engine`.
+    ``engine`` defaults to :func:`refdem.simulation.preferred_engine`. Besides the state it
+    records the wall and CPU seconds of the call that finished it.
     """
     prepared_path = out_dir / "prepared.npz"
     if prepared_path.exists():
@@ -350,7 +383,8 @@ def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: st
     def settled(simulation: Simulation) -> bool:
         return simulation.state.step >= minimum_steps and is_settled(simulation, cell, thickness)
 
-    run_with_output(
+    cpu_started = time.process_time()
+    result = run_with_output(
         simulation, out_dir / "preparation", int(cell.max_settle_time / simulation.dt), resume=True,
         observers=(cell_observer(thickness, None),), progress=progress, stop_when=settled,
         describe=lambda s: f"preparation, rms speed {_rms_speed(s):.2e} m/s",
@@ -360,68 +394,105 @@ def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: st
         "position": state.position[4:], "angle": state.angle[4:],
         "velocity": state.velocity[4:], "angular_velocity": state.angular_velocity[4:],
         "walls": state.position[:4], "time": np.array(state.time), "settled": np.array(settled(simulation)),
+        "servo_body": simulation.model.servo.body,
+        "wall_seconds": np.array(result.seconds), "cpu_seconds": np.array(time.process_time() - cpu_started),
     }
+    prepared.update({PREPARED_STATE_PREFIX + key: value for key, value in state.to_arrays().items()})
     save_npz(prepared_path, prepared)
     return prepared
 
 
-def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str | None = None):
-    """Run (or resume) the compression to ``max_strain``; returns the RunResult."""
+def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.ndarray) -> State:
+    """The prepared state as the first state of the compression ``simulation``.
+
+    Everything of the preparation's last step carries over (positions, velocities, Nordsieck
+    vectors of the free bodies, contact springs and areas, energy ledger, forces); the lid,
+    servo-driven until now, moves at ``lid_velocity`` (2,) [m/s]; the side walls keep their
+    servo speeds. Step and time restart at 0.
+
+    Parameters
+    ----------
+    simulation : Simulation
+        The compression simulation (same bodies, in the same order, as the preparation).
+    prepared : dict
+        What :func:`prepare` returns.
+    """
+    arrays = {key[len(PREPARED_STATE_PREFIX):]: value for key, value in prepared.items()
+              if key.startswith(PREPARED_STATE_PREFIX)}
+    if not arrays:
+        raise ValueError("prepared.npz holds no simulation state to continue from; delete it to prepare again")
+    previous = State.from_arrays(arrays)
+    lid = CellGeometry.lid
+    velocity = previous.velocity.copy()
+    velocity[lid] = lid_velocity
+    servo_speed_of = dict(zip(np.asarray(prepared["servo_body"]).tolist(), previous.servo_speed))
+    servo_speed = np.array([servo_speed_of[int(body)] for body in simulation.model.servo.body])
+    return replace(previous, step=0, time=0.0, velocity=velocity, servo_speed=servo_speed)
+
+
+def compression_simulation(cell: BiaxialCell, prepared: dict, engine: str | None = None) -> Simulation:
+    """The compression of ``cell`` at its first step, continuing the ``prepared`` state
+    (``engine`` defaults to :func:`refdem.simulation.preferred_engine`)."""
     scene = cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"])
     simulation = Simulation(scene, engine=engine or preferred_engine())
+    simulation.state = continued_state(simulation, prepared, np.array([0.0, -cell.lid_speed]))
+    return simulation
+
+
+def prepared_dimensions(prepared: dict) -> tuple[float, float]:
+    """Inner width and height [m] of the cell at the end of the preparation."""
+    walls = np.asarray(prepared["walls"])
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
-    initial_height = float(prepared["walls"][1, 1] - prepared["walls"][0, 1] - thickness)
+    return float(walls[3, 0] - walls[2, 0] - thickness), float(walls[1, 1] - walls[0, 1] - thickness)
+
+
+def solid_area(cell: BiaxialCell) -> float:
+    """Total area of the cell's particles [m²]."""
+    return float(sum(template.area for template in _particle_templates(cell)[0]))
+
+
+def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str | None = None,
+             on_output=None):
+    """Run (or resume) the compression to ``max_strain``; returns the RunResult.
+
+    ``on_output(simulation, rows)`` is called at step 0 and after every CSV row (pictures,
+    ParaView files; see :func:`refdem.runner.run_with_output`)."""
+    simulation = compression_simulation(cell, prepared, engine)
+    thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
+    initial_height = prepared_dimensions(prepared)[1]
     steps = int(math.ceil(cell.max_strain * initial_height / cell.lid_speed / simulation.dt))
     observer = cell_observer(thickness, initial_height)
     return run_with_output(
         simulation, out_dir / "compression", steps, resume=True, observers=(observer,), progress=progress,
+        on_output=on_output,
         describe=lambda s: f"compression, strain {(initial_height - cell_dimensions(s, thickness)[1]) / initial_height:.4f}",
     )
 
 
-def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str | None = None):
-    """Preparation then compression in ``out_dir``; both resume from what is already there.
+def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, engine: str | None = None,
+             on_output=None):
+    """Preparation then compression in ``out_dir``, then ``summary.json``; both phases resume
+    from what is already there.
 
-    ``engine`` (default :func:`refdem.simulation.preferred_engine`) must be the one that
-    wrote any checkpoint being resumed.
+    ``summary.json`` (:mod:`refdem.run_summary`) holds every strength measure, σ3's
+    statistics, the servo's expected lag and the phases' wall and CPU seconds. A compression
+    that stops (``SimulationError``, e.g. a runaway overlap when asperities are pulled
+    through) gets a summary of what it reached, with the reason, before the error is raised
+    again: the run counts as done and is not repeated. ``engine`` (default
+    :func:`refdem.simulation.preferred_engine`) must be the one that wrote any checkpoint
+    being resumed. ``on_output`` goes to the compression (:func:`compress`).
     """
+    engine = engine or preferred_engine()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     prepared = prepare(cell, out_dir, progress=progress, engine=engine)
-    return compress(cell, out_dir, prepared, progress=progress, engine=engine)
-
-
-def align_on_linear_regime(strain, stress, baseline=0.0, low=0.2, high=0.6):
-    """Shift a stress–strain curve so that its linear regime starts at zero strain.
-
-    A straight line is fitted to the first rise of the stress above ``baseline`` from ``low``
-    to ``high`` times the peak's (the contiguous run of samples from the first one above
-    ``low`` to the last one before ``high`` is passed); the strain is shifted so that this line
-    passes through ``sigma1 = baseline`` at ``eps1 = 0`` (docs/model.md#biaxial-compression, with the baseline of the
-    isotropic state: the lid stress starts at ``sigma3``, not at zero, so aligning on
-    ``sigma1 = 0`` would shift every curve by ``sigma3 / stiffness``).
-
-    Parameters
-    ----------
-    strain, stress : array_like, shape (K,)
-    baseline : float
-        Stress of the unloaded state, ``sigma3`` for the biaxial cell [N/m].
-
-    Returns
-    -------
-    shifted_strain : ndarray, shape (K,)
-    stiffness : float
-        Slope of the fitted line [N/m] (docs/model.md#biaxial-compression: stiffness); NaN if the regime has fewer than
-        two points (the curve is then only shifted to start at zero).
-    """
-    strain = np.asarray(strain, dtype=float)
-    excess = np.asarray(stress, dtype=float) - baseline
-    peak_stress = float(excess.max())
-    start = int(np.argmax(excess >= low * peak_stress))
-    past_high = np.flatnonzero(excess[start:] > high * peak_stress)
-    stop = start + (int(past_high[0]) if len(past_high) else len(excess) - start)
-    window = np.arange(start, stop)  # the first rise through the band: later dips are not the linear regime
-    if len(window) < 2:
-        return strain - strain[0], float("nan")
-    slope, intercept = np.polyfit(strain[window], excess[window], 1)
-    return strain + intercept / slope, float(slope)
+    wall_started, cpu_started = time.perf_counter(), time.process_time()
+    try:
+        result = compress(cell, out_dir, prepared, progress=progress, engine=engine, on_output=on_output)
+    except SimulationError as error:
+        write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
+                      (time.perf_counter() - wall_started, time.process_time() - cpu_started), str(error))
+        raise
+    write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
+                  (time.perf_counter() - wall_started, time.process_time() - cpu_started))
+    return result

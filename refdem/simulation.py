@@ -104,8 +104,11 @@ class Simulation:
         self._detect = detect_vectorized if engine == "vectorized" else detect_plain
         self._compiled = None
         if engine == "compiled":
-            from refdem.compiled.engine import CompiledEngine
-
+            try:
+                from refdem.compiled.engine import CompiledEngine
+            except ImportError as error:
+                raise ValueError(f"the compiled engine needs numba, which cannot be imported ({error}); "
+                                 "install it (pip install numba) or use engine 'vectorized'") from None
             self._compiled = CompiledEngine(self.model)
         self._servo_gap_monomers = {}
         if self.model.servo is not None:
@@ -324,7 +327,7 @@ class Simulation:
         body_torque = np.zeros(model.body_count)
         contacts = result = new_memory = None
         if self._compiled is not None:
-            body_force, body_torque, contacts, result, new_memory, _ = self._compiled.evaluate(
+            body_force, body_torque, contacts, result, new_memory = self._compiled.evaluate(
                 position, angle, velocity, angular_velocity, memory
             )
             if contacts is not None:

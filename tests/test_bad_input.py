@@ -3,8 +3,8 @@
 Each file of ``examples/`` (scenes, the ``[biaxial_cell]`` file, the sweeps) is mutated by
 hypothesis: a value of the wrong type, NaN or inf, a negative or zero value where the model
 needs a positive one, an unknown key, a truncated file, binary garbage. ``refdem run`` /
-``refdem sweep`` runs in-process with the consumers (the runner, the biaxial cell, the sweep
-pool and report) replaced by recorders, so that a mutation that slipped through would show as
+``refdem sweep`` runs in-process with the consumers (the runner, the biaxial cell and its
+pictures, the sweep pool and its report) replaced by recorders, so that a mutation that slipped through would show as
 a call, not as a simulation; a refused file must reach none of them and leave no output folder.
 """
 
@@ -24,9 +24,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import refdem.paper_figures.biaxial_runs
-import refdem.paper_figures.sweep_report
 from refdem import paper_figures, runner
 from refdem.cli import biaxial as biaxial_cli
+from refdem.cli import figures as figures_cli
 from refdem.cli import main
 from refdem.scene import read_toml
 
@@ -172,8 +172,9 @@ def consumers(monkeypatch):
     monkeypatch.setattr(biaxial_cli, "run_cell", recorder(
         "run_cell", lambda cell, out_dir, **kwargs: runner.RunResult(Path(out_dir), [], 0, 0.0)))
     monkeypatch.setattr(biaxial_cli, "plot_stress_strain", recorder("plot", lambda csv, png, title: png))
-    monkeypatch.setattr(paper_figures.biaxial_runs, "run_variants", recorder("run_variants", lambda *args: {}))
-    monkeypatch.setattr(paper_figures.sweep_report, "write", recorder("sweep_report", lambda *args: []))
+    monkeypatch.setattr(biaxial_cli, "write_run_pictures", recorder("pictures", lambda *args: []))
+    monkeypatch.setattr(paper_figures.biaxial_runs, "run_variants", recorder("run_variants", lambda *args, **kwargs: {}))
+    monkeypatch.setattr(figures_cli, "write_sweep_report", recorder("sweep_report", lambda *args: []))
     return calls
 
 

@@ -9,6 +9,7 @@ added without an entry fails :func:`test_every_option_of_every_subcommand_is_che
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import pytest
@@ -61,8 +62,10 @@ def recorders(monkeypatch):
     figure_modules = [figures_cli._figure_module(name) for name in figures_cli.FIGURE_MODULES]
     found = {
         "run_with_output": Recorder(run_with_output),
-        "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None: runner.RunResult(Path(out_dir), [], 0, 0.0)),
+        "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None, on_output=None:
+                             runner.RunResult(Path(out_dir), [], 0, 0.0)),
         "plot_stress_strain": Recorder(lambda csv, png, title: png),
+        "write_run_pictures": Recorder([]),
         "write_shape_figures": Recorder([]),
         "run_suite": Recorder([]),
         "run_study": Recorder("summary"),
@@ -73,6 +76,7 @@ def recorders(monkeypatch):
     monkeypatch.setattr(runner, "run_with_output", found["run_with_output"])
     monkeypatch.setattr(biaxial_cli, "run_cell", found["run_cell"])
     monkeypatch.setattr(biaxial_cli, "plot_stress_strain", found["plot_stress_strain"])
+    monkeypatch.setattr(biaxial_cli, "write_run_pictures", found["write_run_pictures"])
     monkeypatch.setattr(paper_figures.shape_figures, "write_shape_figures", found["write_shape_figures"])
     monkeypatch.setattr(verification.suite, "run_suite", found["run_suite"])
     monkeypatch.setattr(verification.accuracy_cost, "run_study", found["run_study"])
@@ -80,7 +84,8 @@ def recorders(monkeypatch):
     monkeypatch.setattr(paper_figures.sweep_report, "write", found["sweep_write"])
     for module in figure_modules:
         monkeypatch.setattr(module, "write", found["figure_write"])
-    monkeypatch.setattr(figures_cli, "load_sweep", lambda path: [BiaxialCell(particles=16, seed=int(Path(path).stem[-1]))])
+    monkeypatch.setattr(figures_cli, "read_sweep",
+                        lambda path: figures_cli.Sweep({"run": BiaxialCell(particles=16, seed=int(Path(path).stem[-1]))}))
     return found
 
 
@@ -171,6 +176,19 @@ def check_run_quiet(recorders, tmp_path, capsys):
     assert biaxial_run(recorders, "--out", str(tmp_path))[2]["progress"] is True
 
 
+def check_run_animate(recorders, tmp_path, capsys):
+    assert biaxial_run(recorders, "--out", str(tmp_path), "--animate")[2]["on_output"].animate is True
+    assert biaxial_run(recorders, "--out", str(tmp_path))[2]["on_output"].animate is False
+    refused(["run", SCENE, "--out", str(tmp_path), "--animate"], "--animate", capsys)
+
+
+def check_run_vtk_every(recorders, tmp_path, capsys):
+    assert scene_run(recorders, "--out", str(tmp_path), "--vtk-every", "50")[3]["on_output"].every == 50
+    assert scene_run(recorders, "--out", str(tmp_path))[3]["on_output"] is None
+    assert biaxial_run(recorders, "--out", str(tmp_path), "--vtk-every", "1000")[2]["on_output"].paraview.every == 1000
+    assert biaxial_run(recorders, "--out", str(tmp_path))[2]["on_output"].paraview is None
+
+
 CELL_OPTION_VALUES = {
     "--particles": ("37", 37),
     "--elongation": ("1.4", 1.4),
@@ -181,6 +199,7 @@ CELL_OPTION_VALUES = {
     "--seed": ("0", 0),
     "--max-strain": ("0.03", 0.03),
     "--lid-speed": ("0.02", 0.02),
+    "--preparation": ("frictionless", "frictionless"),
 }
 """Each option of the biaxial cell: a value to give and the BiaxialCell field value it must set."""
 
@@ -257,6 +276,7 @@ def figures_call(recorders, *options):
     """Run ``refdem figures``; returns (cells, out_dir, workers, scheduler) of the pool and the configs."""
     assert main(["figures", *options]) == 0
     (cells, out_dir, workers, scheduler, engine), _ = recorders["run_variants"].last
+    cells = list(cells)
     configs = [args[0] for args, _ in recorders["figure_write"].calls]
     return cells, Path(out_dir), workers, scheduler, configs, engine
 
@@ -270,6 +290,12 @@ def check_figures_full(recorders, tmp_path, capsys):
     cells, *_, configs, _ = figures_call(recorders, "--out", str(tmp_path), "--full", "--only", "fig5")
     assert configs[-1]["mode"] == "full"
     assert {cell.particles for cell in cells} == {1400}
+
+
+def check_figures_paper(recorders, tmp_path, capsys):
+    assert main(["figures", "--paper", "--out", str(tmp_path)]) == 0  # writes from finished runs, runs nothing
+    assert "## Runs left" in (tmp_path / "results.md").read_text()
+    refused(["figures", "--paper", "--out", str(tmp_path), "--workers", "2"], "--workers", capsys)
 
 
 def check_figures_out(recorders, tmp_path, capsys, monkeypatch):
@@ -308,6 +334,7 @@ def sweep_call(recorders, *options, sweep="sweep-1.toml"):
     """Run ``refdem sweep``; returns (cells, out_dir, workers, scheduler) of the pool and (cells, out_dir) written."""
     assert main(["sweep", sweep, *options]) == 0
     (cells, out_dir, workers, scheduler, engine), _ = recorders["run_variants"].last
+    cells = list(cells)
     (written_cells, written_dir, _), _ = recorders["sweep_write"].last
     return cells, Path(out_dir), workers, scheduler, written_cells, Path(written_dir), engine
 
@@ -342,6 +369,37 @@ def check_sweep_scheduler(recorders, tmp_path, capsys):
     assert sweep_call(recorders, "--out", str(tmp_path), "--scheduler", "tcp://h:1")[3] == "tcp://h:1"
 
 
+# ---------------------------------------------------------------- conformance
+
+
+def conformance_call(tmp_path, *options, target="refdem.conformance_adapters:overlap_plain"):
+    """Run ``refdem conformance``; returns the JSON report it wrote."""
+    report = tmp_path / "report.json"
+    status = main(["conformance", target, "--report", str(report), *options])
+    return status, json.loads(report.read_text())
+
+
+def check_conformance_target(recorders, tmp_path, capsys):
+    status, report = conformance_call(tmp_path, "--case", "catalogue-shared-edge-squares")
+    assert status == 0 and report["kind"] == "overlap"
+    refused(["conformance", "refdem.no_such_module:f"], "refdem.no_such_module", capsys)
+
+
+def check_conformance_kind(recorders, tmp_path, capsys):
+    status, report = conformance_call(tmp_path, "--kind", "overlap", "--case", "catalogue-shared-edge-squares")
+    assert status == 0 and report["kind"] == "overlap"
+
+
+def check_conformance_case(recorders, tmp_path, capsys):
+    _, report = conformance_call(tmp_path, "--case", "catalogue-shared-edge-squares")
+    assert [outcome["id"] for outcome in report["outcomes"]] == ["catalogue-shared-edge-squares"]
+
+
+def check_conformance_report(recorders, tmp_path, capsys):
+    conformance_call(tmp_path, "--case", "catalogue-shared-edge-squares")
+    assert (tmp_path / "report.json").is_file()
+
+
 CHECKS = {
     ("shapes", "--out"): check_shapes_out,
     ("run", "scene"): check_run_scene,
@@ -351,6 +409,8 @@ CHECKS = {
     ("run", "--steps"): check_run_steps,
     ("run", "--until"): check_run_until,
     ("run", "--quiet"): check_run_quiet,
+    ("run", "--animate"): check_run_animate,
+    ("run", "--vtk-every"): check_run_vtk_every,
     **{("run", option): cell_option_check(option) for option in CELL_OPTION_VALUES},
     ("run", "--paper"): check_run_paper,
     ("verify", "--quick"): check_verify_quick,
@@ -361,6 +421,7 @@ CHECKS = {
     ("accuracy", "--engine"): check_accuracy_engine,
     ("figures", "--quick"): check_figures_quick,
     ("figures", "--full"): check_figures_full,
+    ("figures", "--paper"): check_figures_paper,
     ("figures", "--out"): check_figures_out,
     ("figures", "--only"): check_figures_only,
     ("figures", "--seeds"): check_figures_seeds,
@@ -372,6 +433,10 @@ CHECKS = {
     ("sweep", "--workers"): check_sweep_workers,
     ("sweep", "--scheduler"): check_sweep_scheduler,
     ("sweep", "--engine"): check_sweep_engine,
+    ("conformance", "target"): check_conformance_target,
+    ("conformance", "--kind"): check_conformance_kind,
+    ("conformance", "--case"): check_conformance_case,
+    ("conformance", "--report"): check_conformance_report,
 }
 """(subcommand, option or positional name) -> a check that it is honoured, or refused where it does not apply."""
 

@@ -26,6 +26,7 @@ from refdem.simulation import Simulation
 EXPECTED_FILES = (
     "fig5_cell.png", "fig7_elongation.png", "fig9_composite.png", "fig10_constriction_e1.png",
     "fig11_constriction_e1.4.png", "fig12_constriction_e1.8.png", "fig_y_quarter.png", "results.md",
+    "fig5_compression.gif",
 )
 
 
@@ -44,7 +45,12 @@ def test_every_figure_is_written(quick_figures):
     for name in EXPECTED_FILES:
         path = quick_figures / name
         assert path.exists() and path.stat().st_size > 0, name
-    assert "×1.7" in (quick_figures / "results.md").read_text()
+    # the measured strength ratio in results.md is the one the run folders give
+    solid = dict(monomers=1, constriction=0.0)
+    ratio = peak_sigma1(quick_figures, elongation=1.8, **solid) / peak_sigma1(quick_figures, elongation=1.0, **solid)
+    row = next(line for line in (quick_figures / "results.md").read_text().splitlines()
+               if line.startswith("| elongation 1.0 → 1.8, solid dodecagons |"))
+    assert row.rstrip(" |").rsplit("|", 1)[1].strip() == f"×{ratio:.3f}"
 
 
 def test_strength_grows_with_elongation(quick_figures):
@@ -85,13 +91,13 @@ def test_snapshots_vtp_and_animation(tmp_path):
     recorder = SnapshotRecorder(tmp_path / "snapshots")
     run_with_output(simulation, tmp_path / "run", 20, on_output=recorder)
     vtp_files = sorted((tmp_path / "snapshots").glob("step_*.vtp"))
-    assert len(vtp_files) == 4
+    assert len(vtp_files) == 5  # step 0 and every 5 steps
     piece = ElementTree.parse(vtp_files[-1]).getroot().find("PolyData/Piece")
     assert piece.get("NumberOfPolys") == "2"
     gif = write_animation(tmp_path / "snapshots", tmp_path / "run.gif")
     from PIL import Image
 
     with Image.open(gif) as image:
-        assert image.n_frames == 4
+        assert image.n_frames == 5
     png = write_snapshot_png(snapshot(simulation), tmp_path / "final.png")
     assert png.stat().st_size > 0

@@ -63,7 +63,7 @@ def vectorized_evaluation(model):
 
 
 def compiled_evaluation(model):
-    _, _, contacts, result, _, _ = CompiledEngine(model).evaluate(*state_of(model), ContactMemory.empty())
+    _, _, contacts, result, _ = CompiledEngine(model).evaluate(*state_of(model), ContactMemory.empty())
     return contacts, result
 
 

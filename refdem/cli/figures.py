@@ -4,16 +4,28 @@
 [--scheduler ADDR]`` runs every biaxial variant the chosen figures need (once each, resumable, in
 ``DIR/runs/<label>``) and writes the PNGs and ``results.md`` into ``DIR``.
 
-``refdem sweep SWEEP.toml [--workers N] [--scheduler ADDR] [--out DIR]`` runs a list of
-cells, one ``[[runs]]`` table each with :class:`refdem.biaxial.BiaxialCell` fields, e.g.::
+``refdem figures --paper [--out DIR]`` writes the paper campaign's ``results.md`` and
+figures from the runs already in ``DIR/runs`` (it runs nothing; missing runs are listed as
+left).
+
+``refdem sweep SWEEP.toml [--workers N] [--scheduler ADDR] [--engine E] [--out DIR]`` runs a
+list of cells, one ``[[runs]]`` table each with :class:`refdem.biaxial.BiaxialCell` fields and
+an optional ``name`` (the run's folder, default the cell's label), in the file's order, e.g.::
+
+    report = "runs"
 
     [[runs]]
+    name = "small"
     particles = 16
     max_strain = 0.005
 
     [[runs]]
     particles = 16
     elongation = 1.8
+
+The optional top-level ``report`` names what is written from the finished runs: ``"runs"``
+(default: a table and the curves), ``"preparation"`` or ``"accuracy"`` (the two protocol
+studies), ``"paper"`` (the paper campaign's results and figures).
 """
 
 from __future__ import annotations
@@ -21,11 +33,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
-from refdem.cli.biaxial import cell_from_table
+from refdem.cli.biaxial import CELL_FIELDS, cell_from_table
 from refdem.scene import SceneError, read_toml
 from refdem.simulation import ENGINES
 from refdem.cli.options import refuse_given
@@ -60,6 +72,8 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
                 seeds: tuple[int, ...] | None = None, engine: str | None = None) -> list[Path]:
     """Run all variants of ``names`` in one pool, then write each figure; returns the files.
 
+    The run of Fig. 5 also records its compression as an animation (``fig5_compression.gif``).
+
     ``seeds`` (default: the base cell's seed) are the seeds of the results table; the
     figures show the base cell's seed.
     """
@@ -71,7 +85,8 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     base = base_cell(mode)
     seeds = tuple(seeds or (base.seed,))
     cells = [cell for name in names for cell in _variants_of(name, base, seeds)]
-    run_variants(cells, out_dir, workers, scheduler, engine)
+    animate = {cell.label for cell in _figure_module("fig5").variants(base).values()} if "fig5" in names else set()
+    run_variants(cells, out_dir, workers, scheduler, engine, animate=animate)
     config = {"mode": mode, "out_dir": str(out_dir), "workers": workers, "scheduler": scheduler, "seeds": seeds}
     written = []
     for name in names:
@@ -79,30 +94,111 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     return written
 
 
-def load_sweep(path: str | Path) -> list[BiaxialCell]:
-    """The cells of a sweep file (``[[runs]]`` tables of BiaxialCell fields).
+REPORTS = ("runs", "preparation", "accuracy", "paper")
+"""Values of a sweep file's ``report`` key."""
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A sweep file: its runs (folder name -> cell, in file order) and its report."""
+
+    runs: dict
+    report: str = "runs"
+
+
+def read_sweep(path: str | Path) -> Sweep:
+    """The runs and the report of a sweep file.
 
     Raises
     ------
     SceneError
         On a missing, unreadable or malformed file, a missing or empty ``runs`` list, any
-        other top-level key, a key that is not a BiaxialCell field or a bad value (naming the
-        file and the key, e.g. ``runs[2].seed``).
+        other top-level key than ``report``, an
+        unknown report, a key that is neither a BiaxialCell field nor ``name`` (naming the run
+        and the key), a bad value, or two runs with one folder name.
     """
     document = read_toml(path, "sweep file")
-    extra = sorted(set(document) - {"runs"})
+    extra = sorted(set(document) - {"runs", "report"})
     if extra:
-        raise SceneError(f"{path}: unknown top-level key {extra[0]!r}; a sweep has only [[runs]] tables")
+        raise SceneError(f"{path}: unknown top-level key {extra[0]!r}; a sweep has [[runs]] tables and a report")
+    report = document.get("report", "runs")
+    if not isinstance(report, str) or report not in REPORTS:
+        raise SceneError(f"{path}: report: expected one of {', '.join(map(repr, REPORTS))}, got {report!r}")
     runs = document.get("runs")
-    if not isinstance(runs, list) or not runs or not all(isinstance(run, dict) for run in runs):
+    if not isinstance(runs, list) or not runs:
         raise SceneError(f"{path}: needs at least one [[runs]] table")
-    try:
-        return [cell_from_table(run, f"runs[{index}]") for index, run in enumerate(runs)]
-    except SceneError as error:
-        raise SceneError(f"{path}: {error}") from None
+    cells = {}
+    for index, run in enumerate(runs):
+        where = f"runs[{index}]"
+        if not isinstance(run, dict):
+            raise SceneError(f"{path}: {where}: expected a table, got {type(run).__name__}")
+        run = dict(run)
+        name = run.pop("name", None)
+        try:
+            cell = cell_from_table(run, where)
+        except SceneError as error:
+            raise SceneError(f"{path}: {error}") from None
+        name = cell.label if name is None else name
+        if not isinstance(name, str) or not name or "/" in name:
+            raise SceneError(f"{path}: {where}.name: must be a folder name, got {name!r}")
+        if name in cells:
+            raise SceneError(f"{path}: {where}.name: a second run named {name!r}")
+        cells[name] = cell
+    return Sweep(cells, report)
+
+
+def sweep_text(runs: dict, report: str = "runs", comments=(), explicit=()) -> str:
+    """The sweep file of ``runs`` (name -> cell; the inverse of :func:`read_sweep`): each run
+    with the fields named in ``explicit`` and those that differ from the BiaxialCell defaults."""
+    defaults = BiaxialCell()
+    lines = [f"# {comment}" if comment else "#" for comment in comments] + [f"report = {_toml_value(report)}", ""]
+    for name, cell in runs.items():
+        lines += ["[[runs]]", f"name = {_toml_value(name)}"]
+        lines += [f"{field} = {_toml_value(getattr(cell, field))}" for field in CELL_FIELDS
+                  if field in explicit or getattr(cell, field) != getattr(defaults, field)]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
+
+
+def load_sweep(path: str | Path) -> list[BiaxialCell]:
+    """The cells of a sweep file, in file order (see :func:`read_sweep`)."""
+    return list(read_sweep(path).runs.values())
+
+
+def write_sweep_report(sweep: Sweep, out_dir: Path, title: str) -> list[Path]:
+    """The report the sweep names, from its finished runs in ``out_dir/runs``."""
+    if sweep.report == "paper":
+        from refdem.paper_figures import paper_report
+
+        return paper_report.write(out_dir)
+    if sweep.report in ("preparation", "accuracy"):
+        from refdem.paper_figures import protocol_studies
+
+        return protocol_studies.write(sweep.report, sweep.runs, out_dir)
+    from refdem.paper_figures import sweep_report
+
+    return sweep_report.write(sweep.runs, out_dir, title)
 
 
 def _command_figures(arguments) -> int:
+    if arguments.paper:
+        from refdem.paper_figures import paper_report
+
+        refuse_given(arguments, ("only", "seeds", "scheduler", "workers", "engine"),
+                     "--paper runs nothing: it writes every figure from the finished runs")
+        started = time.perf_counter()
+        for path in paper_report.write(Path(arguments.out or "figures-paper")):
+            print(path)
+        print(f"[refdem] paper results written in {time.perf_counter() - started:.0f} s", file=sys.stderr)
+        return 0
     mode = "full" if arguments.full else "quick"
     names = arguments.only or list(FIGURE_MODULES)
     if "results" not in names:
@@ -118,20 +214,26 @@ def _command_figures(arguments) -> int:
 
 
 def _command_sweep(arguments) -> int:
-    from refdem.paper_figures import sweep_report
-    from refdem.paper_figures.biaxial_runs import run_variants
+    from refdem.paper_figures.biaxial_runs import RunsStopped, run_variants
 
     _refuse_workers_with_scheduler(arguments)
-    cells = load_sweep(arguments.sweep)
+    sweep = read_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")
     started = time.perf_counter()
     workers = arguments.workers or DEFAULT_WORKERS
-    for label, folder in run_variants(cells, out_dir, workers, arguments.scheduler, arguments.engine).items():
-        print(f"{label}\t{folder}")
-    for path in sweep_report.write(cells, out_dir, f"Sweep {Path(arguments.sweep).name}"):
+    status = 0
+    try:
+        folders = run_variants(sweep.runs.values(), out_dir, workers, arguments.scheduler, arguments.engine,
+                               names=sweep.runs, in_order=True)
+        for name, folder in folders.items():
+            print(f"{name}\t{folder}")
+    except RunsStopped as stopped:
+        print(f"[refdem] runs stopped: {stopped}", file=sys.stderr)
+        status = 3
+    for path in write_sweep_report(sweep, out_dir, f"Sweep {Path(arguments.sweep).name}"):
         print(path)
-    print(f"[refdem] sweep of {len(cells)} run(s) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
-    return 0
+    print(f"[refdem] sweep of {len(sweep.runs)} run(s) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)
+    return status
 
 
 def _workers(text: str) -> int:
@@ -159,6 +261,8 @@ def register(commands) -> None:
     size = figures.add_mutually_exclusive_group()
     size.add_argument("--quick", action="store_true", help="CI size (default)")
     size.add_argument("--full", action="store_true", help="the paper's size: 1400 particles (hours)")
+    size.add_argument("--paper", action="store_true",
+                      help="only write the paper campaign's results.md and figures from the runs in --out")
     figures.add_argument("--out", default=None, help="output folder (default figures-quick / figures-full)")
     figures.add_argument("--only", nargs="+", metavar="NAME", choices=sorted(FIGURE_MODULES),
                          help=f"only these figures: {', '.join(FIGURE_MODULES)}")

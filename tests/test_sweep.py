@@ -105,7 +105,7 @@ def test_named_runs_and_the_report_are_read_in_file_order(tmp_path):
 
 
 @pytest.mark.parametrize("text, message", [
-    ("report = 'nice'\n[[runs]]\nparticles = 16\n", "report must be one of"),
+    ("report = 'nice'\n[[runs]]\nparticles = 16\n", "report: expected one of"),
     ("[[runs]]\nname = 'x'\nparticles = 16\n[[runs]]\nname = 'x'\nparticles = 20\n", "second run named 'x'"),
     ("[[runs]]\nname = 'a/b'\nparticles = 16\n", "folder name"),
 ])

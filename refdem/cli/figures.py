@@ -33,11 +33,12 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from refdem.biaxial import BiaxialCell
-from refdem.scene import read_toml
+from refdem.cli.biaxial import CELL_FIELDS, cell_from_table
+from refdem.scene import SceneError, read_toml
 from refdem.simulation import ENGINES
 from refdem.cli.options import refuse_given
 
@@ -51,7 +52,6 @@ FIGURE_MODULES = {
 }
 """Figure name (``--only``) -> module with ``compute(config)``, ``plot(data, ax)``, ``write(config)``."""
 
-CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
 DEFAULT_WORKERS = 2
 
 
@@ -111,7 +111,7 @@ def read_sweep(path: str | Path) -> Sweep:
 
     Raises
     ------
-    ValueError
+    SceneError
         On a missing, unreadable or malformed file, a missing or empty ``runs`` list, any
         other top-level key than ``report``, an
         unknown report, a key that is neither a BiaxialCell field nor ``name`` (naming the run
@@ -120,29 +120,29 @@ def read_sweep(path: str | Path) -> Sweep:
     document = read_toml(path, "sweep file")
     extra = sorted(set(document) - {"runs", "report"})
     if extra:
-        raise ValueError(f"{path}: unknown top-level key(s) {extra}; a sweep has [[runs]] tables and a report")
+        raise SceneError(f"{path}: unknown top-level key {extra[0]!r}; a sweep has [[runs]] tables and a report")
     report = document.get("report", "runs")
-    if report not in REPORTS:
-        raise ValueError(f"{path}: report must be one of {', '.join(REPORTS)}, got {report!r}")
+    if not isinstance(report, str) or report not in REPORTS:
+        raise SceneError(f"{path}: report: expected one of {', '.join(map(repr, REPORTS))}, got {report!r}")
     runs = document.get("runs")
-    if not isinstance(runs, list) or not runs or not all(isinstance(run, dict) for run in runs):
-        raise ValueError(f"{path}: needs at least one [[runs]] table")
+    if not isinstance(runs, list) or not runs:
+        raise SceneError(f"{path}: needs at least one [[runs]] table")
     cells = {}
     for index, run in enumerate(runs):
+        where = f"runs[{index}]"
+        if not isinstance(run, dict):
+            raise SceneError(f"{path}: {where}: expected a table, got {type(run).__name__}")
         run = dict(run)
         name = run.pop("name", None)
-        unknown = sorted(set(run) - set(CELL_FIELDS))
-        if unknown:
-            raise ValueError(f"{path}: runs[{index}] has unknown key(s) {unknown}; allowed: name, {list(CELL_FIELDS)}")
         try:
-            cell = BiaxialCell(**run)
-        except (TypeError, ValueError) as error:
-            raise ValueError(f"{path}: runs[{index}]: {error}") from None
+            cell = cell_from_table(run, where)
+        except SceneError as error:
+            raise SceneError(f"{path}: {error}") from None
         name = cell.label if name is None else name
         if not isinstance(name, str) or not name or "/" in name:
-            raise ValueError(f"{path}: runs[{index}]: name must be a folder name, got {name!r}")
+            raise SceneError(f"{path}: {where}.name: must be a folder name, got {name!r}")
         if name in cells:
-            raise ValueError(f"{path}: runs[{index}]: a second run named {name!r}")
+            raise SceneError(f"{path}: {where}.name: a second run named {name!r}")
         cells[name] = cell
     return Sweep(cells, report)
 

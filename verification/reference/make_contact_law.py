@@ -613,15 +613,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--output", type=Path, default=OUTPUT_PATH)
     parser.add_argument("--check", action="store_true", help="regenerate and compare byte for byte with --output")
     arguments = parser.parse_args(argv)
-    reference_set = build_reference_set()
-    text = serialise(reference_set)
-    if arguments.check:
-        identical = arguments.output.read_text(encoding="utf-8") == text
-        print(f"{arguments.output}: {'reproduced byte for byte' if identical else 'DIFFERS'}")
-        return 0 if identical else 1
-    arguments.output.write_text(text, encoding="utf-8")
-    print(f"wrote {reference_set['case_count']} cases to {arguments.output}")
-    return 0
+    return overlaps.write_or_check(build_reference_set(), arguments.output, arguments.check)
 
 
 if __name__ == "__main__":

@@ -1086,13 +1086,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     reference_set = build_reference_set()
     if not arguments.skip_finite_differences:
         check_finite_differences(reference_set["cases"])
+    return write_or_check(reference_set, arguments.output, arguments.check)
+
+
+def write_or_check(reference_set: dict, output: Path, check: bool) -> int:
+    """Write ``reference_set`` to ``output``, or with ``check`` compare it with the file byte
+    for byte; returns the exit status (1 when the check finds a difference)."""
     text = serialise(reference_set)
-    if arguments.check:
-        identical = arguments.output.read_text(encoding="utf-8") == text
-        print(f"{arguments.output}: {'reproduced byte for byte' if identical else 'DIFFERS'}")
+    if check:
+        identical = output.read_text(encoding="utf-8") == text
+        print(f"{output}: {'reproduced byte for byte' if identical else 'DIFFERS'}")
         return 0 if identical else 1
-    arguments.output.write_text(text, encoding="utf-8")
-    print(f"wrote {reference_set['case_count']} cases to {arguments.output}")
+    output.write_text(text, encoding="utf-8")
+    print(f"wrote {reference_set['case_count']} cases to {output}")
     return 0
 
 

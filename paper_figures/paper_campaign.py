@@ -14,11 +14,12 @@ from refdem.paper_figures.biaxial_runs import variant
 from refdem import biaxial
 from refdem.biaxial import BiaxialCell
 
-PAPER_CELL = replace(biaxial.PAPER_CELL, dt_fraction=0.05, gear_values=3, preparation="servo",
+PAPER_CELL = replace(biaxial.PAPER_CELL, dt_fraction=0.05, gear_values=3, preparation="frictionless",
                      tangential_damping=0.0, max_settle_time=2.0)
 """The paper's cell (§3, Tab. 1): 1400 particles, lid 0.01 m/s, σ3 = 1e4 N/m, 10 % strain,
-a sample every 1000 steps; dt = T/20 with 3-value Gear and the servo preparation
-(docs/biaxial.md gives the reasons)."""
+a sample every 1000 steps; dt = T/20 with 3-value Gear and the frictionless preparation,
+which gives the dense packing the paper's curves show (docs/results/preparation: packing
+fraction 0.875 against 0.808, a peak at minimal volume; docs/biaxial.md gives the reasons)."""
 
 SEEDS = (1, 2, 3)
 

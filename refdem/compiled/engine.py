@@ -19,6 +19,7 @@ from refdem.compiled import step as compiled_step
 from refdem.contact_memory import ContactMemory
 from refdem.detection import Contacts
 from refdem.forces import ContactResult
+from refdem.integrate import pascal_matrix
 from refdem.state import State
 
 _SWITCH_NAMES = ("contacts", "normal_damping", "friction", "exact_area_rate", "chord_midpoint",
@@ -114,7 +115,7 @@ class CompiledEngine:
             np.ascontiguousarray(model.is_wall, dtype=np.bool_), integers(model.free), integers(model.driven),
         )
         integrator = model.integrator
-        self._gear = (floats(integrator._pascal), floats(integrator.coefficients))
+        self._gear = (floats(pascal_matrix(integrator.values)), floats(integrator.coefficients))
         if servo is not None:
             self._servo = (integers(servo.body), floats(servo.pressure), floats(servo.direction),
                            integers(servo.gap_bodies))

@@ -30,7 +30,6 @@ Run from the repository root (about 3 minutes of CPU)::
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from fractions import Fraction
@@ -504,12 +503,8 @@ def serialise(reference_set: dict) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: write collisions.json, or with --check compare it."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", type=Path, default=OUTPUT_PATH)
-    parser.add_argument("--check", action="store_true", help="regenerate and compare with --output")
-    arguments = parser.parse_args(argv)
-    return overlaps.write_or_check(build_reference_set(), arguments.output, arguments.check)
+    """Command line: write collisions.json, or with --check verify it is reproduced byte for byte."""
+    return overlaps.generator_main(__doc__.splitlines()[0], OUTPUT_PATH, build_reference_set, argv)
 
 
 if __name__ == "__main__":

@@ -32,7 +32,6 @@ Run from the repository root::
 
 from __future__ import annotations
 
-import argparse
 import random
 import sys
 from dataclasses import dataclass
@@ -608,12 +607,8 @@ def serialise(reference_set: dict) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: write contact_law.json, or with --check verify it is reproduced."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", type=Path, default=OUTPUT_PATH)
-    parser.add_argument("--check", action="store_true", help="regenerate and compare byte for byte with --output")
-    arguments = parser.parse_args(argv)
-    return overlaps.write_or_check(build_reference_set(), arguments.output, arguments.check)
+    """Command line: write contact_law.json, or with --check verify it is reproduced byte for byte."""
+    return overlaps.generator_main(__doc__.splitlines()[0], OUTPUT_PATH, build_reference_set, argv)
 
 
 if __name__ == "__main__":

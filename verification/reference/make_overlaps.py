@@ -1089,6 +1089,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     return write_or_check(reference_set, arguments.output, arguments.check)
 
 
+def generator_main(description: str, default_output: Path, build, argv: Sequence[str] | None) -> int:
+    """The command line of a reference generator without options of its own: write the set
+    that ``build()`` returns to ``--output``, or with ``--check`` compare it byte for byte."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--output", type=Path, default=default_output)
+    parser.add_argument("--check", action="store_true", help="regenerate and compare byte for byte with --output")
+    arguments = parser.parse_args(argv)
+    return write_or_check(build(), arguments.output, arguments.check)
+
+
 def write_or_check(reference_set: dict, output: Path, check: bool) -> int:
     """Write ``reference_set`` to ``output``, or with ``check`` compare it with the file byte
     for byte; returns the exit status (1 when the check finds a difference)."""

@@ -278,12 +278,13 @@ class Simulation:
 
     def _advance_compiled(self, state: State) -> State:
         """The same step by the compiled engine (:mod:`refdem.compiled.step`)."""
-        from refdem.compiled.step import STATUS_RUNAWAY_OVERLAP
+        from refdem.compiled.step import STATUS_NOT_FINITE, STATUS_RUNAWAY_OVERLAP
 
         status, new_state, (ratio, first, second) = self._compiled.advance(state)
         if status == STATUS_RUNAWAY_OVERLAP:
             raise self._runaway_overlap(first, second, ratio, new_state.step)
-        self._check_finite(new_state)
+        if status == STATUS_NOT_FINITE:  # the compiled step checked every pose and velocity
+            self._check_finite(new_state)
         return new_state
 
     def _servo_speed(self, position, angle, body_force) -> np.ndarray:

@@ -14,6 +14,10 @@ Method: the cell size h is the largest box side among the "small" monomers (thos
 four times the median box side); a small monomer is filed in the cell of its box's lower
 corner, so that a box can only overlap boxes filed in the 3 × 3 cells around its own.
 Monomers larger than that (walls) are tested against every other monomer: there are few.
+
+Between steps the engine keeps a neighbour list (:func:`listed_candidate_pairs`): the pairs
+of boxes widened by a skin, filtered every step by the current boxes, and built anew only
+when a box leaves its widened box. The filtered list is exactly the cell list's answer.
 """
 
 from __future__ import annotations
@@ -70,14 +74,19 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
     Returns
     -------
     first, second : ndarray of int64, shape (K,)
-        ``first < second``, sorted by ``first`` then ``second``.
+        ``first < second``, sorted by ``first`` then ``second``. A box with a non-finite
+        corner pairs with nothing (the engine stops at a non-finite state before this).
     """
     monomers = len(monomer_body)
     side = np.empty(monomers)
+    finite = np.empty(monomers, dtype=np.bool_)
     for monomer in range(monomers):
         side[monomer] = max(upper[monomer, 0] - lower[monomer, 0], upper[monomer, 1] - lower[monomer, 1])
-    limit = LARGE_MONOMER_FACTOR * np.median(side)
-    is_large = side > limit
+        finite[monomer] = (np.isfinite(lower[monomer, 0]) and np.isfinite(lower[monomer, 1])
+                           and np.isfinite(upper[monomer, 0]) and np.isfinite(upper[monomer, 1]))
+    limit = LARGE_MONOMER_FACTOR * np.median(side[finite]) if finite.any() else 0.0
+    is_large = finite & (side > limit)
+    is_small = finite & ~is_large
     cell = 0.0
     origin_x = np.inf
     origin_y = np.inf
@@ -85,7 +94,7 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
     top_y = -np.inf
     small = 0
     for monomer in range(monomers):
-        if not is_large[monomer]:
+        if is_small[monomer]:
             small += 1
             cell = max(cell, side[monomer])
             origin_x = min(origin_x, lower[monomer, 0])
@@ -104,15 +113,14 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
     if small > 0:
         cell = max(cell, 1e-300)
         span = max(top_x - origin_x, top_y - origin_y)
+        # counted in floating point first: zero-size boxes far apart would overflow an integer
+        if ((top_x - origin_x) / cell + 1.0) * ((top_y - origin_y) / cell + 1.0) > MAX_CELLS_PER_MONOMER * small + 64:
+            cell = max(cell, span / math.sqrt(MAX_CELLS_PER_MONOMER * small))
         cells_x = int((top_x - origin_x) / cell) + 1
         cells_y = int((top_y - origin_y) / cell) + 1
-        if cells_x * cells_y > MAX_CELLS_PER_MONOMER * small + 64:
-            cell = max(cell, span / math.sqrt(MAX_CELLS_PER_MONOMER * small))
-            cells_x = int((top_x - origin_x) / cell) + 1
-            cells_y = int((top_y - origin_y) / cell) + 1
         cell_start = np.zeros(cells_x * cells_y + 1, dtype=np.int64)
         for monomer in range(monomers):
-            if not is_large[monomer]:
+            if is_small[monomer]:
                 column = min(int((lower[monomer, 0] - origin_x) / cell), cells_x - 1)
                 row = min(int((lower[monomer, 1] - origin_y) / cell), cells_y - 1)
                 cell_of[monomer] = row * cells_x + column
@@ -122,7 +130,7 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
         fill = cell_start[:-1].copy()
         cell_items = np.empty(small, dtype=np.int64)
         for monomer in range(monomers):
-            if not is_large[monomer]:
+            if is_small[monomer]:
                 cell_items[fill[cell_of[monomer]]] = monomer
                 fill[cell_of[monomer]] += 1
 
@@ -131,9 +139,11 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
         found = 0
         body = monomer_body[monomer]
         free = body_is_free[body]
+        if not finite[monomer]:
+            continue
         if is_large[monomer]:
             for other in range(monomer + 1, monomers):
-                if (monomer_body[other] != body and (free or body_is_free[monomer_body[other]])
+                if (finite[other] and monomer_body[other] != body and (free or body_is_free[monomer_body[other]])
                         and _boxes_overlap(lower, upper, monomer, other)):
                     partners[found] = other
                     found += 1
@@ -176,3 +186,60 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
             second[size] = partners[index]
             size += 1
     return first[:size].copy(), second[:size].copy()
+
+
+#: Skin of the neighbour list: each stored box is the monomer's box widened by this fraction
+#: of the median box side on every side.
+SKIN_FRACTION = 0.05
+
+
+@njit(cache=True)
+def listed_candidate_pairs(lower, upper, monomer_body, body_is_free, list_first, list_second, list_lower,
+                           list_upper):
+    """:func:`candidate_pairs` through a neighbour list that is kept while it stays exact.
+
+    The list holds the candidate pairs of widened boxes (``list_lower``, ``list_upper``,
+    each box widened by the skin). While every current box lies inside its widened box, two
+    current boxes that overlap have overlapping widened boxes, so the pair is on the list:
+    the list filtered by the current boxes is exactly :func:`candidate_pairs`, in the same
+    order. Otherwise (or on the first call, with empty arrays) the list is built anew.
+
+    Parameters
+    ----------
+    lower, upper : ndarray, shape (M, 2)
+        Current box corners [m].
+    monomer_body : ndarray of int64, shape (M,); body_is_free : ndarray of bool, shape (B,)
+    list_first, list_second : ndarray of int64, shape (L,)
+    list_lower, list_upper : ndarray, shape (M, 2) or (0, 2)
+        The neighbour list and its widened boxes [m].
+
+    Returns
+    -------
+    first, second : ndarray of int64, shape (K,)
+        As :func:`candidate_pairs` of the current boxes.
+    list_first, list_second, list_lower, list_upper
+        The neighbour list to pass to the next call.
+    """
+    monomers = len(monomer_body)
+    valid = len(list_lower) == monomers
+    if valid:
+        for monomer in range(monomers):
+            # written so that NaN boxes rebuild the list
+            if not (lower[monomer, 0] >= list_lower[monomer, 0] and lower[monomer, 1] >= list_lower[monomer, 1]
+                    and upper[monomer, 0] <= list_upper[monomer, 0] and upper[monomer, 1] <= list_upper[monomer, 1]):
+                valid = False
+                break
+    if not valid:
+        side = np.empty(monomers)
+        for monomer in range(monomers):
+            side[monomer] = max(upper[monomer, 0] - lower[monomer, 0], upper[monomer, 1] - lower[monomer, 1])
+        finite_side = side[np.isfinite(side)]
+        skin = SKIN_FRACTION * np.median(finite_side) if len(finite_side) > 0 else 0.0
+        list_lower = lower - skin
+        list_upper = upper + skin
+        list_first, list_second = candidate_pairs(list_lower, list_upper, monomer_body, body_is_free)
+    keep = np.empty(len(list_first), dtype=np.bool_)
+    for index in range(len(list_first)):
+        keep[index] = _boxes_overlap(lower, upper, list_first[index], list_second[index])
+    chosen = np.flatnonzero(keep)
+    return list_first[chosen], list_second[chosen], list_first, list_second, list_lower, list_upper

@@ -122,6 +122,10 @@ class CompiledEngine:
         else:
             self._servo = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2), dtype=np.int64))
         self._empty_memory = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+        # the broad phase's neighbour list: a cache that only saves work (the candidate pairs
+        # are the same with or without it), so it is not part of the state
+        self._neighbour_list = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2)),
+                                np.zeros((0, 2)))
 
     def _memory_arrays(self, memory):
         if memory is None:
@@ -143,10 +147,11 @@ class CompiledEngine:
         """
         mass, inertia, is_free, is_wall, free, driven = self._bodies
         (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
-         _, _) = _timed_first_call(
+         _, _, self._neighbour_list) = _timed_first_call(
             compiled_step.evaluate, np.ascontiguousarray(position, dtype=np.float64), np.ascontiguousarray(angle, dtype=np.float64),
             np.ascontiguousarray(velocity, dtype=np.float64), np.ascontiguousarray(angular_velocity, dtype=np.float64),
-            *self._memory_arrays(memory), *self._geometry, mass, is_free, is_wall, self.parameters, self.switches,
+            *self._memory_arrays(memory), self._neighbour_list, *self._geometry, mass, is_free, is_wall,
+            self.parameters, self.switches,
         )
         if not self.switches[0]:
             return body_force, body_torque, None, None, None
@@ -182,11 +187,12 @@ class CompiledEngine:
         """
         outputs = _timed_first_call(
             compiled_step.advance, state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
-            *self._memory_arrays(state.memory), state.servo_speed, *self._geometry, self._monomer_offsets,
+            *self._memory_arrays(state.memory), self._neighbour_list, state.servo_speed, *self._geometry, self._monomer_offsets,
             *self._bodies, *self._gear, *self._servo, self.parameters, self.switches,
         )
         (status, position, angle, velocity, angular_velocity, nordsieck, keys, spring, area, servo_speed,
-         body_force, contact_count, body_contact_count, power, worst_ratio, worst_first, worst_second) = outputs
+         body_force, contact_count, body_contact_count, power, worst_ratio, worst_first, worst_second,
+         self._neighbour_list) = outputs
         step = state.step + 1
         new_state = State(
             step=step,

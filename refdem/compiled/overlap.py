@@ -46,22 +46,28 @@ RESULT_FIELDS = 10
 #: Rows of the work buffer of :func:`pair_overlap` (see :func:`work_buffer`).
 _P_X, _P_Y, _Q_X, _Q_Y, _P_LENGTH, _Q_LENGTH, _A_X, _A_Y, _B_X, _B_Y, _DISTANCE, _ON_BOTH = range(12)
 _CANDIDATE_X, _CANDIDATE_Y, _CLUSTER_X, _CLUSTER_Y, _CLUSTER_SIZE, _CLUSTER_FIRST = range(12, 18)
-_A_ON_Q, _B_ON_Q = 18, 19
-WORK_ROWS = 20
+_A_ON_Q, _B_ON_Q, _P_PROJECTION, _Q_PROJECTION, _CHAIN = 18, 19, 20, 21, 22
+WORK_ROWS = 23
+#: Mark of the edge that closes the front chain of P (see :func:`_front_polygon`).
+_CLOSING_EDGE = 2.0
+#: Relative widening (× s·|u|) of the slab that selects the front chains: far above the
+#: rounding of the projections, and harmless (an extra edge is merely clipped).
+CHAIN_MARGIN = 1e-9
 
 
-def work_buffer(max_vertices: int) -> np.ndarray:
+@njit(cache=True)
+def work_buffer(max_vertices):
     """Scratch space for :func:`pair_overlap` on polygons of up to ``max_vertices`` vertices."""
     return np.zeros((WORK_ROWS, 4 * max_vertices + 4))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _on_q_row(vertex_row):
     """Row of the "edge lies on ∂Q" marks that belongs to the vertex rows ``vertex_row``."""
     return _A_ON_Q if vertex_row == _A_X else _B_ON_Q
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _clip_half_plane(work, source, target, count, start_x, start_y, end_x, end_y, tolerance):
     """Keep the part of a convex polygon left of the line start→end (Sutherland–Hodgman).
 
@@ -118,7 +124,7 @@ def _clip_half_plane(work, source, target, count, start_x, start_y, end_x, end_y
     return written, near
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _vertex_near_lines(work, point_x, point_y, outline, count, tolerance):
     """True when a point lies within ``tolerance`` of the line of an outline edge."""
     for index in range(count):
@@ -170,7 +176,7 @@ def _distance_to_outline(work, point_x, point_y, outline, count):
     return nearest
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _shoelace(work, rows, count):
     """Green's sums of the polygon in rows ``rows`` (x), ``rows + 1`` (y) of ``work``.
 
@@ -271,8 +277,8 @@ def _mean_intersection_point(work, vertices, count, n, m, tolerance):
     return _merged_mean(work, candidates, tolerance)
 
 
-@njit(cache=True)
-def pair_overlap(x, y, lower, upper, p, n, q, m, p_centre, p_radius, need_midpoint, work, results, row):
+@njit(cache=True, inline="always")
+def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_midpoint, work, results, row):
     """Overlap of the convex CCW polygons P = column p (n vertices) and Q = column q (m).
 
     Parameters
@@ -286,7 +292,7 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, p_centre, p_radius, need_midpoi
         Rows of P and Q.
     n, m : int
         Their vertex counts.
-    p_centre : ndarray, shape (2,); p_radius : float
+    disc_x, disc_y, p_radius : float
         A disc that contains P (:func:`bounding_discs`) [m].
     need_midpoint : bool
         Also compute the chord midpoint (the force point ``"chord_midpoint"``).
@@ -318,60 +324,54 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, p_centre, p_radius, need_midpoi
     reference_x = np.rint(0.25 * (p_low_x + p_high_x + q_low_x + q_high_x) / grid) * grid
     reference_y = np.rint(0.25 * (p_low_y + p_high_y + q_low_y + q_high_y) / grid) * grid
 
+    # the overlap lies in the slab low <= u.x <= high, u the direction between the box centres
+    direction_x = 0.5 * (q_low_x + q_high_x - p_low_x - p_high_x)
+    direction_y = 0.5 * (q_low_y + q_high_y - p_low_y - p_high_y)
+    margin = CHAIN_MARGIN * scale * math.hypot(direction_x, direction_y)
+    high = -np.inf
+    top = 0
     for index in range(n):
-        work[_P_X, index] = x[p, index] - reference_x
-        work[_P_Y, index] = y[p, index] - reference_y
-        work[_A_X, index] = work[_P_X, index]
-        work[_A_Y, index] = work[_P_Y, index]
-        work[_A_ON_Q, index] = 0.0
+        vertex_x = x[p, index] - reference_x
+        vertex_y = y[p, index] - reference_y
+        work[_P_X, index] = vertex_x
+        work[_P_Y, index] = vertex_y
+        projection = direction_x * vertex_x + direction_y * vertex_y
+        work[_P_PROJECTION, index] = projection
+        if projection > high:
+            high = projection
+            top = index
+    low = np.inf
+    bottom = 0
     for index in range(m):
-        work[_Q_X, index] = x[q, index] - reference_x
-        work[_Q_Y, index] = y[q, index] - reference_y
+        vertex_x = x[q, index] - reference_x
+        vertex_y = y[q, index] - reference_y
+        work[_Q_X, index] = vertex_x
+        work[_Q_Y, index] = vertex_y
+        projection = direction_x * vertex_x + direction_y * vertex_y
+        work[_Q_PROJECTION, index] = projection
+        if projection < low:
+            low = projection
+            bottom = index
+    high += margin
+    low -= margin
+    if high < low:
+        return False  # u separates the polygons by more than the margin
 
-    vertices, spare = _A_X, _B_X
-    count = n
-    degenerate = False
     # P lies in the disc (centre, radius): a half-plane of Q that holds the whole disc with a
     # margin leaves P unchanged (and no vertex of P near its line); one that excludes it
     # leaves nothing
-    centre_x = p_centre[0] - reference_x
-    centre_y = p_centre[1] - reference_y
+    centre_x = disc_x - reference_x
+    centre_y = disc_y - reference_y
     reach = p_radius * (1.0 + 1e-9) + tolerance
-    # start with the edge of Q that P's centre lies deepest outside of: it cuts P down to a
-    # small cap, so that the other edges clip few vertices (the order only changes rounding)
-    # (the depth side / |line| is compared as side |side| / |line|², cross-multiplied)
-    first = 0
-    deepest = 0.0
-    deepest_length = 1.0
-    for index in range(m):
-        following = index + 1 if index + 1 < m else 0
-        line_x = work[_Q_X, following] - work[_Q_X, index]
-        line_y = work[_Q_Y, following] - work[_Q_Y, index]
-        side = line_x * (centre_y - work[_Q_Y, index]) - line_y * (centre_x - work[_Q_X, index])
-        length_squared = line_x * line_x + line_y * line_y
-        if side < 0.0 and side * side * deepest_length > deepest * length_squared:
-            deepest = side * side
-            deepest_length = length_squared
-            first = index
-    for step in range(m):
-        index = first + step if first + step < m else first + step - m
-        following = index + 1 if index + 1 < m else 0
-        start_x, start_y = work[_Q_X, index], work[_Q_Y, index]
-        end_x, end_y = work[_Q_X, following], work[_Q_Y, following]
-        line_x = end_x - start_x
-        line_y = end_y - start_y
-        side = line_x * (centre_y - start_y) - line_y * (centre_x - start_x)
-        if side * side > reach * reach * (line_x * line_x + line_y * line_y):
-            if side > 0.0:
-                continue
-            return False
-        written, near = _clip_half_plane(work, vertices, spare, count, start_x, start_y, end_x, end_y, tolerance)
-        degenerate = degenerate or near
-        if written >= 0:
-            vertices, spare = spare, vertices
-            count = written
-        if count < 3:
-            return False
+    count = _front_polygon(work, n, low, top)
+    chain = _front_chain(work, m, high, bottom)
+    vertices, count, degenerate = _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, tolerance)
+    if count >= 3 and _closing_edge_survives(work, vertices, count):
+        count = _whole_polygon(work, n)
+        vertices, count, degenerate = _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach,
+                                                           tolerance)
+    if count < 3:
+        return False
 
     origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, vertices, count)
     area = 0.5 * twice_area
@@ -447,6 +447,158 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, p_centre, p_radius, need_midpoi
     return True
 
 
+@njit(cache=True, inline="always")
+def _front_polygon(work, n, low, top):
+    """Write P' = the front chain of P, closed by a chord, to the rows ``_A_X``, ``_A_Y``.
+
+    The front chain is the run of vertices with projection u·x >= ``low`` (rows
+    ``_P_PROJECTION``) around the highest vertex ``top``, and one vertex more at each end.
+    The projections along a convex outline rise to ``top`` and fall after it, so every other
+    vertex of P lies below ``low`` (or, through rounding, within rounding of it), and so
+    does the part of P that the chord cuts off: it lies outside Q, and P' ∩ Q = P ∩ Q. The
+    chord is marked ``_CLOSING_EDGE``; it lies about the margin outside Q and is clipped away
+    (:func:`_closing_edge_survives` checks that). When the run is all of P but one or two
+    vertices, P' is P.
+
+    Returns
+    -------
+    int
+        Vertices of P'.
+    """
+    before = 0
+    while before < n - 1:
+        index = top - before - 1
+        if work[_P_PROJECTION, index + n if index < 0 else index] < low:
+            break
+        before += 1
+    after = 0
+    while before + after < n - 1:
+        index = top + after + 1
+        if work[_P_PROJECTION, index - n if index >= n else index] < low:
+            break
+        after += 1
+    count = before + after + 3
+    if count >= n:
+        return _whole_polygon(work, n)
+    for slot in range(count):
+        index = top - before - 1 + slot
+        index = index + n if index < 0 else (index - n if index >= n else index)
+        work[_A_X, slot] = work[_P_X, index]
+        work[_A_Y, slot] = work[_P_Y, index]
+        work[_A_ON_Q, slot] = 0.0
+    work[_A_ON_Q, count - 1] = _CLOSING_EDGE
+    return count
+
+
+@njit(cache=True, inline="always")
+def _front_chain(work, m, high, bottom):
+    """Edges of Q that reach below ``high``: the run around the lowest vertex ``bottom``.
+
+    Writes the edge indices (edge j runs from vertex j to j + 1) to row ``_CHAIN``, from the
+    first to the last edge of the run, and returns their number. The projections (rows
+    ``_Q_PROJECTION``) fall to ``bottom`` and rise after it, so the edges off the run lie
+    above ``high`` (up to rounding, far inside the margin of ``high``).
+    """
+    before = 0
+    while before < m - 1:
+        index = bottom - before - 1
+        if work[_Q_PROJECTION, index + m if index < 0 else index] > high:
+            break
+        before += 1
+    after = 0
+    while before + after < m - 1:
+        index = bottom + after + 1
+        if work[_Q_PROJECTION, index - m if index >= m else index] > high:
+            break
+        after += 1
+    # vertices bottom - before ... bottom + after are below high; the edges touching them
+    edges = min(before + after + 2, m)
+    for slot in range(edges):
+        index = bottom - before - 1 + slot
+        work[_CHAIN, slot] = index + m if index < 0 else (index - m if index >= m else index)
+    return edges
+
+
+@njit(cache=True, inline="always")
+def _whole_polygon(work, n):
+    """Write P itself to the rows ``_A_X``, ``_A_Y`` (no edge on Q); returns n."""
+    for index in range(n):
+        work[_A_X, index] = work[_P_X, index]
+        work[_A_Y, index] = work[_P_Y, index]
+        work[_A_ON_Q, index] = 0.0
+    return n
+
+
+@njit(cache=True, inline="always")
+def _closing_edge_survives(work, vertices, count):
+    """True when an edge of the clipped polygon continues the chord of :func:`_front_polygon`."""
+    marks = _on_q_row(vertices)
+    for index in range(count):
+        if work[marks, index] == _CLOSING_EDGE:
+            return True
+    return False
+
+
+@njit(cache=True, inline="always")
+def _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, tolerance):
+    """Clip the polygon in rows ``_A_X``, ``_A_Y`` by the half-planes of Q's front chain.
+
+    The front chain J (``chain`` edge indices in row ``_CHAIN``, :func:`_front_chain`) holds
+    the edges of Q that reach below ``high``; ∩_J H_j agrees with Q below ``high`` (the rays
+    continuing the chain's end edges point upwards), and the polygon lies below ``high``, so
+    clipping by J is clipping by Q. A half-plane that holds the disc (centre, reach) leaves
+    the polygon unchanged and is skipped; one that excludes the disc leaves nothing.
+    Clipping starts at the edge that the disc centre lies deepest outside of, which leaves a
+    small cap for the other edges (the order only changes rounding).
+
+    Returns
+    -------
+    vertices : int
+        First row of the clipped polygon (``_A_X`` or ``_B_X``).
+    count : int
+        Its vertices (below 3: no overlap).
+    degenerate : bool
+        Some vertex came within ``tolerance`` of a clipping line.
+    """
+    # (the depth side / |line| is compared as side |side| / |line|², cross-multiplied)
+    first = 0
+    deepest = 0.0
+    deepest_length = 1.0
+    for slot in range(chain):
+        index = int(work[_CHAIN, slot])
+        following = index + 1 if index + 1 < m else 0
+        line_x = work[_Q_X, following] - work[_Q_X, index]
+        line_y = work[_Q_Y, following] - work[_Q_Y, index]
+        side = line_x * (centre_y - work[_Q_Y, index]) - line_y * (centre_x - work[_Q_X, index])
+        length_squared = line_x * line_x + line_y * line_y
+        if side < 0.0 and side * side * deepest_length > deepest * length_squared:
+            deepest = side * side
+            deepest_length = length_squared
+            first = slot
+    vertices, spare = _A_X, _B_X
+    degenerate = False
+    for step in range(chain):
+        slot = first + step if first + step < chain else first + step - chain
+        index = int(work[_CHAIN, slot])
+        following = index + 1 if index + 1 < m else 0
+        start_x, start_y = work[_Q_X, index], work[_Q_Y, index]
+        end_x, end_y = work[_Q_X, following], work[_Q_Y, following]
+        line_x = end_x - start_x
+        line_y = end_y - start_y
+        side = line_x * (centre_y - start_y) - line_y * (centre_x - start_x)
+        if side * side > reach * reach * (line_x * line_x + line_y * line_y):
+            if side > 0.0:
+                continue
+            return vertices, 0, degenerate
+        written, near = _clip_half_plane(work, vertices, spare, count, start_x, start_y, end_x, end_y, tolerance)
+        degenerate = degenerate or near
+        if written >= 0:
+            vertices, spare = spare, vertices
+            count = written
+        if count < 3:
+            return vertices, count, degenerate
+    return vertices, count, degenerate
+
 @njit(cache=True)
 def _classify_edges(work, vertices, count, n, m, tolerance):
     """Degenerate pairs: which overlap edges lie on ∂P, on ∂Q, on both (geometric test).
@@ -507,19 +659,23 @@ def overlap_pairs(x, y, count, first, second, need_midpoint):
         Rows as written by :func:`pair_overlap`.
     """
     results = np.zeros((len(first), RESULT_FIELDS))
-    work = np.zeros((WORK_ROWS, 4 * x.shape[1] + 4))
+    work = work_buffer(x.shape[1])
     centre, radius = bounding_discs(x, y, count)
     lower, upper = bounding_boxes(x, y, count)
     for row in range(len(first)):
         p = first[row]
-        pair_overlap(x, y, lower, upper, p, count[p], second[row], count[second[row]], centre[p], radius[p],
-                     need_midpoint, work, results, row)
+        pair_overlap(x, y, lower, upper, p, count[p], second[row], count[second[row]], centre[p, 0], centre[p, 1],
+                     radius[p], need_midpoint, work, results, row)
     return results
 
 
 @njit(cache=True)
 def bounding_discs(x, y, count):
-    """Discs that contain the polygons (rows of x, y): vertex means (M, 2) and radii (M,) [m]."""
+    """Discs that contain the polygons (rows of x, y): vertex means (M, 2) and radii (M,) [m].
+
+    The radius is the largest vertex distance, taken as one square root of the largest
+    squared distance (a disc used with the relative margin of :func:`pair_overlap`).
+    """
     monomers = len(count)
     centre = np.zeros((monomers, 2))
     radius = np.zeros(monomers)
@@ -529,7 +685,10 @@ def bounding_discs(x, y, count):
             centre[monomer, 1] += y[monomer, index]
         centre[monomer, 0] /= count[monomer]
         centre[monomer, 1] /= count[monomer]
+        largest = 0.0
         for index in range(count[monomer]):
-            radius[monomer] = max(radius[monomer], math.hypot(x[monomer, index] - centre[monomer, 0],
-                                                              y[monomer, index] - centre[monomer, 1]))
+            offset_x = x[monomer, index] - centre[monomer, 0]
+            offset_y = y[monomer, index] - centre[monomer, 1]
+            largest = max(largest, offset_x * offset_x + offset_y * offset_y)
+        radius[monomer] = math.sqrt(largest)
     return centre, radius

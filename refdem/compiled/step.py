@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit, prange
 
 from refdem.compiled import law
-from refdem.compiled.broad_phase import bounding_boxes, candidate_pairs
-from refdem.compiled.overlap import RESULT_FIELDS, WORK_ROWS, bounding_discs, pair_overlap
+from refdem.compiled.broad_phase import bounding_boxes, listed_candidate_pairs
+from refdem.compiled.overlap import RESULT_FIELDS, bounding_discs, pair_overlap, work_buffer
 
 #: ``advance`` status codes.
 STATUS_OK, STATUS_NOT_FINITE, STATUS_RUNAWAY_OVERLAP = 0, 1, 2
@@ -50,33 +50,36 @@ def world_vertices(frame_x, frame_y, monomer_body, position, angle):
 
 
 @njit(cache=True, parallel=True)
-def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_midpoint):
-    """Overlaps of all candidate pairs, rows (K, RESULT_FIELDS) and contact flags (K,).
+def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows,
+                       touching):
+    """Overlaps of all candidate pairs, written to ``rows`` (K, RESULT_FIELDS) and ``touching`` (K,).
 
     The pairs are independent: they are split into fixed chunks that the threads share
     (``numba.set_num_threads``), each chunk with its own work buffer, so that the results do
-    not depend on the number of threads.
+    not depend on the number of threads. This is the step's one parallel region: the
+    caller allocates the outputs and the bounding discs (``centre`` (M, 2), ``radius`` (M,)),
+    since every array operation in a parallel function would be a region of its own, and
+    waking sleeping threads costs tens of microseconds per region.
     """
     pairs = len(first)
-    rows = np.zeros((pairs, RESULT_FIELDS))
-    touching = np.zeros(pairs, dtype=np.bool_)
-    centre, radius = bounding_discs(x, y, vertex_count)
     chunk = 256
     for block in prange((pairs + chunk - 1) // chunk):
-        work = np.zeros((WORK_ROWS, 4 * x.shape[1] + 4))
+        work = work_buffer(x.shape[1])
         for pair in range(block * chunk, min(pairs, (block + 1) * chunk)):
             p = first[pair]
             q = second[pair]
-            touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p],
-                                          radius[p], need_midpoint, work, rows, pair)
-    return rows, touching
+            touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p, 0],
+                                          centre[p, 1], radius[p], need_midpoint, work, rows, pair)
 
 
 @njit(cache=True)
 def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_spring, memory_area,
-             frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
+             neighbour_list, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
              mass, is_free, is_wall, parameters, switches):
     """Contact forces at a (predicted) state.
+
+    ``neighbour_list`` is the tuple (first, second, widened lower, widened upper) of
+    :func:`refdem.compiled.broad_phase.listed_candidate_pairs` (empty arrays: none yet).
 
     Returns
     -------
@@ -93,6 +96,8 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
         Largest overlap area relative to the smaller monomer of its pair.
     worst : int
         Its contact (-1 without contacts).
+    neighbour_list : tuple
+        The neighbour list for the next evaluation.
     """
     bodies = len(mass)
     body_force = np.zeros((bodies, 2))
@@ -100,13 +105,18 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
     empty = np.zeros(0)
     if not switches[0]:
         return (body_force, body_torque, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-                np.zeros((0, RESULT_FIELDS)), np.zeros((0, 2)), empty, empty, empty, empty, 0.0, -1)
+                np.zeros((0, RESULT_FIELDS)), np.zeros((0, 2)), empty, empty, empty, empty, 0.0, -1, neighbour_list)
     need_midpoint = switches[4]
     x, y = world_vertices(frame_x, frame_y, monomer_body, position, angle)
     lower, upper = bounding_boxes(x, y, vertex_count)
-    candidate_first, candidate_second = candidate_pairs(lower, upper, monomer_body, is_free)
-    rows, touching = overlap_candidates(x, y, lower, upper, vertex_count, candidate_first, candidate_second,
-                                        need_midpoint)
+    candidate_first, candidate_second, list_first, list_second, list_lower, list_upper = listed_candidate_pairs(
+        lower, upper, monomer_body, is_free, neighbour_list[0], neighbour_list[1], neighbour_list[2],
+        neighbour_list[3])
+    centre, radius = bounding_discs(x, y, vertex_count)
+    rows = np.empty((len(candidate_first), RESULT_FIELDS))
+    touching = np.empty(len(candidate_first), dtype=np.bool_)
+    overlap_candidates(x, y, lower, upper, vertex_count, candidate_first, candidate_second, need_midpoint, centre,
+                       radius, rows, touching)
     chosen = np.flatnonzero(touching)
     contacts = len(chosen)
     first = candidate_first[chosen]
@@ -164,7 +174,7 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
             worst_ratio = ratio
             worst = index
     return (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
-            worst_ratio, worst)
+            worst_ratio, worst, (list_first, list_second, list_lower, list_upper))
 
 
 @njit(cache=True)
@@ -206,7 +216,7 @@ def _body_contact_count(first, second, monomer_body, is_free):
 
 @njit(cache=True)
 def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
-            servo_speed, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
+            neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
             monomer_offsets, mass, inertia, is_free, is_wall, free, driven, pascal, corrector, servo_body,
             servo_pressure, servo_direction, servo_gap_bodies, parameters, switches):
     """One time step from the state at step k to step k + 1.
@@ -218,6 +228,8 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
         Scaled Nordsieck vectors of the free bodies (x, y, angle).
     memory_keys, memory_spring, memory_area : ndarray, shape (K,)
         Contact memory of the previous step (keys ``first * M + second``, sorted).
+    neighbour_list : tuple
+        The broad phase's neighbour list (see :func:`evaluate`).
     servo_speed : ndarray, shape (S,)
     frame_x, frame_y : ndarray, shape (M, n_max)
         Body-frame monomer vertices, one monomer per row; ``vertex_count`` (M,), ``monomer_body`` (M,),
@@ -234,7 +246,8 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
     tuple
         status, new position, angle, velocity, angular_velocity, nordsieck, memory keys,
         springs, areas, servo speed, body force, contact count, body-contact count, the four
-        ledger powers [W], the worst overlap ratio and the monomers of that contact.
+        ledger powers [W], the worst overlap ratio and the monomers of that contact, the
+        neighbour list for the next step.
     """
     dt = parameters[5]
     values = nordsieck.shape[0]
@@ -264,18 +277,19 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
     no_keys = np.zeros(0, dtype=np.int64)
     if not _all_finite(position, angle, velocity, angular_velocity):
         return (STATUS_NOT_FINITE, position, angle, velocity, angular_velocity, predicted, no_keys, np.zeros(0),
-                np.zeros(0), servo_speed, np.zeros((len(mass), 2)), 0, 0, power, 0.0, -1, -1)
+                np.zeros(0), servo_speed, np.zeros((len(mass), 2)), 0, 0, power, 0.0, -1, -1, neighbour_list)
 
     (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
-     worst_ratio, worst) = evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_spring,
-                                    memory_area, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid,
-                                    monomer_area, mass, is_free, is_wall, parameters, switches)
+     worst_ratio, worst, neighbour_list) = evaluate(position, angle, velocity, angular_velocity, memory_keys,
+                                                    memory_spring, memory_area, neighbour_list, frame_x, frame_y,
+                                                    vertex_count, monomer_body, monomer_centroid, monomer_area, mass,
+                                                    is_free, is_wall, parameters, switches)
     worst_first = first[worst] if worst >= 0 else -1
     worst_second = second[worst] if worst >= 0 else -1
     if worst_ratio > parameters[10]:
         return (STATUS_RUNAWAY_OVERLAP, position, angle, velocity, angular_velocity, predicted, no_keys,
                 np.zeros(0), np.zeros(0), servo_speed, body_force, len(first), 0, power, worst_ratio, worst_first,
-                worst_second)
+                worst_second, neighbour_list)
 
     half_step_squared = 0.5 * dt * dt
     corrected = predicted.copy()
@@ -355,4 +369,4 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
     status = STATUS_OK if _all_finite(position, angle, velocity, angular_velocity) else STATUS_NOT_FINITE
     return (status, position, angle, velocity, angular_velocity, corrected, keys, spring, areas, new_servo_speed,
             body_force, len(first), _body_contact_count(first, second, monomer_body, is_free), power, worst_ratio,
-            worst_first, worst_second)
+            worst_first, worst_second, neighbour_list)

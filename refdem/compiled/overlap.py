@@ -17,6 +17,13 @@ so that coordinates offset by 1e4 m lose nothing (see :func:`refdem.geometry.ove
 
 Speed without changing the result:
 
+* Front chains: with u the direction between the two bounding-box centres, the overlap lies
+  in the slab min_Q u·x ≤ u·x ≤ max_P u·x (widened by 1e-9 s|u|; a gap wider than that is no
+  contact). Only the edges of Q that reach below max_P u·x can cut P (the run around Q's
+  lowest vertex, :func:`_front_chain`), and only the run of P above min_Q u·x, closed by a
+  chord that lies outside Q, can hold the overlap (:func:`_front_polygon`): about three of
+  twelve edges each for dodecagons at packing overlaps. If a piece of the chord survives
+  the clipping, which exact arithmetic rules out, the pair is clipped again with all of P.
 * A half-plane of Q that contains a disc around P with a margin cannot cut P (it is skipped),
   one that excludes the disc leaves nothing (no contact); clipping starts at the edge of Q
   that P's centre lies deepest outside of, which leaves a small cap for the other edges.

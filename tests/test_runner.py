@@ -80,6 +80,17 @@ def test_a_checkpoint_of_the_other_engine_is_refused(tmp_path):
         run_with_output(Simulation(scene, engine="plain"), tmp_path, 200, resume=True)
 
 
+def test_a_checkpoint_with_other_columns_is_refused_with_the_columns_named(tmp_path):
+    # e.g. a run started by a version that wrote fewer columns: appending rows with new
+    # columns would corrupt the CSV
+    scene = Scene.from_dict(grains_on_floor())
+    run_with_output(Simulation(scene), tmp_path, 100, observers=(lambda simulation: {"extra_column": 1.0},))
+    written = (tmp_path / "timeseries.csv").read_text()
+    with pytest.raises(ValueError, match=r"other columns .*extra \['extra_column'\].*delete"):
+        run_with_output(Simulation(scene), tmp_path, 200, resume=True)
+    assert (tmp_path / "timeseries.csv").read_text() == written  # nothing written was lost
+
+
 def test_files_are_complete_and_no_temporary_file_is_left(tmp_path):
     run_with_output(Simulation(Scene.from_dict(grains_on_floor())), tmp_path, 250)
     names = sorted(path.name for path in tmp_path.iterdir())

@@ -66,8 +66,9 @@ class EnginePair:
 ENGINE_PAIRS = (
     # measured 59–68 (CPU time, nine runs at load 10–14): 40 is 0.68 of the lowest
     EnginePair(slower="plain", faster="vectorized", particles=350, minimum=40.0),
-    # measured 3.6–4.4 (CPU time, five runs at load 10–14): 2.5 is 0.7 of the lowest
-    EnginePair(slower="vectorized", faster="compiled", particles=1400, minimum=2.5),
+    # measured 5.7–6.4 (CPU time, four runs at load 3–4, front-chain overlap and neighbour
+    # list): 4.0 is 0.7 of the lowest
+    EnginePair(slower="vectorized", faster="compiled", particles=1400, minimum=4.0),
 )
 """The engine speed-up gates, one per pair (:func:`test_gate_engine_speedup`); a new engine
 adds one entry. A compiling engine compiles in the first, untimed step of the first round."""

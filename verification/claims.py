@@ -22,6 +22,8 @@ from typing import Callable
 
 import numpy as np
 
+from refdem.verification.suite import regenerate_command
+
 ROOT = Path(__file__).resolve().parent.parent
 MEDIUM_RUNS = ROOT / "docs" / "results" / "medium" / "runs"
 QUICK_RUNS = ROOT / "docs" / "results" / "quick" / "runs"
@@ -222,15 +224,16 @@ def readme_verification() -> str:
     stacked = [entry for name, entry in by_name.items() if name.startswith("sound_packing.stacked.")]
     bonds = [entry for name, entry in by_name.items() if name.startswith("sound_packing.running_bond.")]
     lines = [
-        f"`refdem verify --{payload['mode']} --out docs/verification` ({payload['total_seconds'] / 60:.0f} minutes "
+        f"`{regenerate_command(payload['mode'], payload['engine'], 'docs/verification')}` "
+        f"({payload['total_seconds'] / 60:.0f} minutes "
         f"here; report committed in `docs/verification/report.md`, {passed}/{len(payload['results'])} checks pass; "
         "every row lists the measured error, the tolerance and their ratio) and `refdem verify --quick` (part of "
         "the test suite) check, each with a tolerance that states its reason:",
         "",
         f"- contact time of a square on an immobile square converges at order "
         f"{measured('contact_time.fixed.gear3_order'):.2f} to the model's exact value; the model's T differs from "
-        f"the paper's π√(m/Y) by {measured('contact_time.fixed.model_vs_paper_T'):.2g}, as first-order "
-        "perturbation theory predicts (l = a − δ, not a);",
+        f"the paper's π√(m/Y) by {measured('contact_time.fixed.model_vs_paper_T'):.2g}, as perturbation "
+        "theory predicts to its third-order term (l = a − δ, not a);",
         f"- restitution e = {measured('restitution.free.gamma_0.3.exact_rate'):.5f} for two free squares at γ = 0.3 "
         f"(formula with the non-attraction cutoff: {measured('restitution.formula_with_cutoff.zeta_0.15'):.4f}; "
         f"without it {measured('restitution.formula_without_cutoff.zeta_0.15'):.4f}), the backward area rate "

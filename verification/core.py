@@ -49,6 +49,9 @@ class CheckResult:
         Paths of the PNG files of this check.
     seconds : float
         Wall-clock time of the check.
+    precondition : bool
+        True for a guard that the thing under test happened (a lid did work, a sequence
+        converges), not a tolerance on an error: the report lists it without a ratio.
     """
 
     name: str
@@ -61,6 +64,7 @@ class CheckResult:
     details: dict = field(default_factory=dict)
     figures: tuple[str, ...] = ()
     seconds: float = 0.0
+    precondition: bool = False
 
     def margin(self) -> tuple[float, float, float]:
         """(measured error, allowed, allowed / error) as the report lists them.
@@ -91,7 +95,8 @@ class CheckResult:
             "comparison": self.comparison,
             "error": error,
             "allowed": allowed,
-            "ratio": ratio,
+            "ratio": None if self.precondition else ratio,
+            "precondition": self.precondition,
             "details": _jsonable(self.details),
             "figures": list(self.figures),
             "seconds": self.seconds,
@@ -99,7 +104,7 @@ class CheckResult:
 
 
 def make_result(name, measured, expected, tolerance, reason, comparison="abs", details=None, figures=(),
-                seconds=0.0) -> CheckResult:
+                seconds=0.0, precondition=False) -> CheckResult:
     """Build a :class:`CheckResult`, deciding ``passed`` from ``comparison``."""
     if comparison not in ("abs", "at_least", "at_most"):
         raise ValueError(f"comparison must be 'abs', 'at_least' or 'at_most', got {comparison!r}")
@@ -112,7 +117,7 @@ def make_result(name, measured, expected, tolerance, reason, comparison="abs", d
         passed = measured <= expected + tolerance
     passed = passed and math.isfinite(measured)
     return CheckResult(name, measured, expected, tolerance, reason, bool(passed), comparison,
-                       dict(details or {}), tuple(str(path) for path in figures), float(seconds))
+                       dict(details or {}), tuple(str(path) for path in figures), float(seconds), bool(precondition))
 
 
 def check_mode(mode: str) -> None:

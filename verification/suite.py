@@ -122,11 +122,13 @@ def report_markdown(payload: dict) -> str:
         "",
         f"Engine `{engine}`; {len(results) - len(failed)}/{len(results)} checks passed; "
         f"total wall-clock {payload['total_seconds']:.0f} s (Python {payload['python']}).",
-        "Regenerate with `refdem verify --" + mode + " --out DIR`.",
+        f"Regenerate with `{regenerate_command(mode, engine)}`.",
         "",
         "Per check: the measured error, what the rule allows, and their ratio: allowed / error for "
         "`abs` and `at_most` (how much room the tolerance leaves), measured / required for `at_least` "
-        "(orders and preconditions). A ratio above 10 is explained in the tolerance's reason.",
+        "(orders). A ratio above 10 is explained in the tolerance's reason, which then gives the derived bound "
+        "with its numbers. Rows whose ratio reads *precondition* are guards that the thing under test happened "
+        "(not tolerances on an error) and have no ratio.",
         "",
     ]
     for module in dict.fromkeys(result.name.split(".")[0] for result in results):
@@ -138,7 +140,7 @@ def report_markdown(payload: dict) -> str:
             error, allowed, ratio = result.margin()
             lines.append(
                 f"| `{result.name}` | {result.measured:.6g} | {result.expected:.6g} | {result.tolerance:.3g} | "
-                f"{result.comparison} | {error:.3g} | {allowed:.3g} | {ratio:.3g} | "
+                f"{result.comparison} | {error:.3g} | {allowed:.3g} | {_ratio_text(result, error, ratio)} | "
                 f"{'yes' if result.passed else '**NO**'} | {result.tolerance_reason} |")
         figures = dict.fromkeys(path for result in members for path in result.figures)
         for path in figures:
@@ -150,3 +152,18 @@ def report_markdown(payload: dict) -> str:
     if payload.get("accuracy_summary") is not None:
         lines += ["## accuracy cost", "", f"See [accuracy_cost.md](accuracy_cost.md). {payload['accuracy_summary']}", ""]
     return "\n".join(lines)
+
+
+def regenerate_command(mode: str, engine: str, out: str = "DIR") -> str:
+    """The ``refdem verify`` command line that writes a report of ``mode`` with ``engine``."""
+    option = "" if engine == core.DEFAULT_ENGINE else f" --engine {engine}"
+    return f"refdem verify --{mode}{option} --out {out}"
+
+
+def _ratio_text(result, error, ratio) -> str:
+    """The report's ratio cell: *precondition* for guards, ∞ (error 0) for an exact result."""
+    if result.precondition:
+        return "*precondition*"
+    if error == 0 and ratio == float("inf"):
+        return "∞ (error 0)"
+    return f"{ratio:.3g}"

@@ -20,9 +20,14 @@ from dataclasses import replace
 from refdem.verification import core
 from refdem.verification.collisions import worst_restitution_error
 from refdem.verification.contact_time import GEAR_VALUES, convergence_table, fitted_orders
+from refdem.verification.restitution import ORDER_TOLERANCE_CAP, TOLERANCE_FACTOR
 
 RESTITUTION_FRACTIONS = {"quick": (1 / 50, 1 / 100, 1 / 200), "full": (1 / 50, 1 / 100, 1 / 200, 1 / 400)}
 DAMPING = 0.3
+MEASURED_ORDER_DEVIATION = {"quick": {3: 0.0265, 4: 0.0188, 5: 0.0203, 6: 0.0200},
+                            "full": {3: 0.0218, 4: 0.0136, 5: 0.0145, 6: 0.0144}}
+"""|fitted restitution order − 1| measured per Gear variant over each mode's steps (vectorized
+engine; the others agree to ~1e-12)."""
 
 
 def restitution_orders(mode, engine):
@@ -53,9 +58,12 @@ def run(mode: str, out_dir, engine: str = core.DEFAULT_ENGINE) -> list[core.Chec
             "at_least", {"nominal_order": gear - 1, "rows (dt/T, error, s)": contact_table["free"][gear]}))
     for gear in GEAR_VALUES:
         fit = restitution_fits[gear]
+        deviation = MEASURED_ORDER_DEVIATION[mode][gear]
+        tolerance = min(ORDER_TOLERANCE_CAP, TOLERANCE_FACTOR * deviation)
         results.append(core.make_result(
-            f"integrator_order.restitution.gear{gear}", fit.order, 1.0, 0.2,
-            "theory: F_diss jumps at first touch, an O(dt) impulse error for any fixed-step scheme; ±0.2 fit",
+            f"integrator_order.restitution.gear{gear}", fit.order, 1.0, tolerance,
+            "theory: F_diss jumps at first touch, an O(dt) impulse error for any fixed-step scheme; "
+            f"±{tolerance:.2g}: {TOLERANCE_FACTOR} × this fit's measured deviation ({deviation:.3g})",
             "abs", {"nominal_order": gear - 1, "fit_constant": fit.constant,
                     "rows (dt/T, worst-phase |e - e_ref|, s)": restitution_table[gear]}))
     figure, axes = core.new_figure(1, 2, figsize=(10, 4))

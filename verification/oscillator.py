@@ -62,7 +62,9 @@ def collide_rk4(force, mass: float, approach_speed: float, time_scale: float, st
         "without cutoff" comparison).
 
     The cutoff makes the right-hand side non-smooth at one instant, which reduces RK4 to
-    second order locally there: error ~ (step/T)² ≈ 3e-9 at the default resolution.
+    second order locally there: the step containing it errs by up to J step²/24, J the jump of
+    the acceleration's time derivative (Simpson's rule on a kink); the exit found by linear
+    interpolation between two steps errs by O(step²) unless the force is zero there.
     """
     if approach_speed <= 0 or mass <= 0 or time_scale <= 0:
         raise ValueError("collide_rk4: mass, approach_speed and time_scale must be positive")

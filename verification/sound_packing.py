@@ -25,8 +25,10 @@ mode shape, linear interpolation between steps, least-squares line through 2 × 
 crossings); the step's own frequency shift is removed with velocity Verlet's exact discrete
 dispersion sin(ω_num dt/2) = ω dt/2 (Gear-3 is velocity Verlet for position-only forces). The
 long-wave speed is then c = s sqrt(k/m), s the layer spacing. A standing mode needs far fewer
-steps than a travelling pulse (no W-dependent dispersion to extrapolate), and its period
-resolves the speed to ~1e-6.
+steps than a travelling pulse (no W-dependent dispersion to extrapolate). The linear
+interpolation of the crossings limits the resolution of the speed to 7e-7..2e-5, depending on
+ω dt (:func:`crossing_resolution`, the stacked packings' tolerance); the errors measured in the
+stacked packings are that interpolation error to within 4e-8.
 """
 
 from __future__ import annotations
@@ -60,14 +62,12 @@ takes ~40 steps and the dispersion factor 2 sin(π/6) = 1."""
 PERIODS = 8
 AMPLITUDE = 0.002
 """Velocity amplitude of the mode [m/s]: strain amplitude ~ v/c ≈ 3e-5, ≤ 0.03 δ0."""
-STACKED_TOLERANCE = 2e-5
-"""Relative speed error allowed in the stacked packings: 2.3 × the largest measured (8.5e-6,
-aspect 2 along y, δ0 = 4e-3; most are 1e-8..2e-6, the resolution of the zero crossings). l = a
-instead of a − δ would move the speed by −δ0/2: −5e-4 at δ0 = 1e-3, −2e-3 at 4e-3 (measured −2.0e-3)."""
-BOND_TOLERANCE = 1e-4
-"""Relative speed error allowed in the running bond: 5.6 × the largest measured (1.8e-5 at
-δ0 = 4e-3, 7e-6 at 1e-3: the free sides and the w/2 overlaps' 1e-5 asymmetry from the open
-head joints)."""
+BOND_MEASURED = {1e-3: 8.5e-6, 4e-3: 2.2e-5}
+"""Largest relative speed error measured in the running bond per pre-compression (full mode;
+quick: 7.2e-6 and 1.8e-5): the free sides and the w/2 overlaps' 1e-5 asymmetry from the open
+head joints, above the crossings' resolution (~6e-6)."""
+BOND_TOLERANCE = {1e-3: 5e-5, 4e-3: 1e-4}
+"""Relative speed error allowed in the running bond: 5.9 × and 4.5 × :data:`BOND_MEASURED`."""
 BOND = {"quick": (20, 16), "full": (30, 16)}
 """Running bond: (free rows, bricks per row); the modal coordinate uses the central bricks."""
 BOND_BRICK = (2 * core.SIDE, core.SIDE)
@@ -212,18 +212,46 @@ def measured_speed(packing: Packing, engine) -> tuple[float, dict]:
                    "verlet_correction": omega / omega_discrete - 1.0}
 
 
+def crossing_resolution(omega_dt: float, crossings: int) -> float:
+    """Largest relative speed error of :func:`measured_speed` from its zero crossings alone.
+
+    The modal coordinate of a pure mode is sin(ω_num t) sampled every step (h = ω_num dt); the
+    zero of the line through the two samples bracketing a crossing misses it by
+    ``(h³/6) φ(1 − φ)(1 − 2φ)`` steps × (1/h) to leading order, φ the crossing's phase in the step;
+    the largest over φ (computed exactly with sin, not the expansion) is E steps. A
+    least-squares line through ``crossings`` points with errors <= E has a slope error
+    <= E Σ|i − ī| / Σ(i − ī)², relative to the half period π/h; the speed scales as the frequency
+    (the Verlet correction's derivative is 1 − O(h²)).
+    """
+    phase = np.linspace(0.0, 1.0, 20001)[1:-1]
+    before, after = -phase * omega_dt, (1 - phase) * omega_dt
+    zero = before - np.sin(before) * (after - before) / (np.sin(after) - np.sin(before))
+    worst_steps = float(np.abs(zero).max()) / omega_dt
+    index = np.arange(crossings) - (crossings - 1) / 2
+    slope_error = worst_steps * np.abs(index).sum() / (index**2).sum()
+    return slope_error / (math.pi / omega_dt)
+
+
 def stacked_result(aspect, axis, precompression, mode, engine) -> core.CheckResult:
-    """One stacked-packing check: measured vs sqrt(Y/ρ)."""
+    """One stacked-packing check: measured vs sqrt(Y/ρ), to the resolution of the crossings."""
     c = sound_speed()
     packing = stacked_packing(aspect, axis, precompression, LAYERS[mode], TRANSVERSE[mode])
     speed, details = measured_speed(packing, engine)
+    resolution = crossing_resolution(predicted_omega_dt(packing, details["dt"]), 2 * PERIODS)
     return core.make_result(
         f"sound_packing.stacked.aspect_{aspect:g}.along_{'xy'[axis]}.precompression_{precompression:g}",
-        speed / c - 1.0, 0.0, STACKED_TOLERANCE,
-        "2.3 × the largest error measured in these packings (8.5e-6); l = a instead of a − δ would "
-        "move the speed by −δ0/2 (−5e-4 and −2e-3)", "abs",
-        details | {"speed": speed, "expected_speed": c,
+        speed / c - 1.0, 0.0, resolution,
+        f"the zero crossings' resolution (crossing_resolution): linear interpolation of the sampled mode, "
+        f"ω dt = {predicted_omega_dt(packing, details['dt']):.3f}, worst phase, a line through "
+        f"{2 * PERIODS} crossings: {resolution:.2g}; l = a instead of a − δ would move the speed by −δ0/2 "
+        f"({-precompression / 2:.1e})", "abs",
+        details | {"speed": speed, "expected_speed": c, "crossing_resolution": resolution,
                    "speed if l were a at the pre-compressed state (c (1 - δ0/2))": c * (1 - precompression / 2)})
+
+
+def predicted_omega_dt(packing: Packing, dt: float) -> float:
+    """ω_num dt of the mode from its predicted frequency: sin(ω_num dt/2) = ω dt/2 (velocity Verlet)."""
+    return 2 * math.asin(packing.omega * dt / 2)
 
 
 def bond_result(precompression, mode, engine) -> core.CheckResult:
@@ -231,10 +259,11 @@ def bond_result(precompression, mode, engine) -> core.CheckResult:
     rows, bricks = BOND[mode]
     speed, details = measured_speed(running_bond(precompression, rows, bricks), engine)
     expected = running_bond_speed(precompression)
+    tolerance = BOND_TOLERANCE[precompression]
     return core.make_result(
         f"sound_packing.running_bond.precompression_{precompression:g}", speed / expected - 1.0, 0.0,
-        BOND_TOLERANCE, "5.6 × the largest error measured in the running bond (1.8e-5: free sides, open "
-        "head joints)", "abs",
+        tolerance, f"{tolerance / BOND_MEASURED[precompression]:.1f} × the largest error measured in this "
+        f"running bond ({BOND_MEASURED[precompression]:.2g}: free sides, open head joints)", "abs",
         details | {"speed": speed, "expected_speed": expected,
                    "small-strain limit c (h/l0)^(1/2)": sound_speed() * math.sqrt(BOND_BRICK[1] / running_bond_length(0.0))})
 

@@ -59,6 +59,12 @@ OBLIQUE_NET_WORK = {"centroid": 6.68251e-4, "chord_midpoint": -4.35512e-3}
 Richardson limit (order 1) of this check's own runs at dt = T/50 and T/100 (vectorized engine,
 quick mode, 2026-12), where successive differences are 1e-8. Stored as the reference value of
 the law's non-conservation, so that a change of the law shows as a failure."""
+OBLIQUE_MEASURED = {"centroid": 1.12e-8, "chord_midpoint": 2.1e-9}
+"""|converged − stored| measured in full mode, whose extrapolation uses T/100 and T/200, one
+halving finer than the stored value's (quick mode's 1.2e-10 and 3.2e-9 are the stored value's
+own runs, up to its six digits)."""
+OBLIQUE_TOLERANCE = {"centroid": 1e-7, "chord_midpoint": 2e-8}
+"""Allowed |converged − stored| per force point: 8.9 × and 9.5 × :data:`OBLIQUE_MEASURED`."""
 
 
 def head_on(mode, engine):
@@ -124,10 +130,14 @@ def oblique(mode, engine):
         results.append(core.make_result(
             f"energy_balance.oblique.{force_point}.net_work_converges", abs(fine - coarse),
             abs(coarse - coarsest), 0.0,
-            "the net work per impact must converge in dt (successive differences shrink)", "at_most", details))
+            "precondition of the extrapolation: the net work per impact converges in dt (successive "
+            "differences shrink)", "at_most", details, precondition=True))
+        tolerance = OBLIQUE_TOLERANCE[force_point]
         results.append(core.make_result(
             f"energy_balance.oblique.{force_point}.converged_net_work", converged, OBLIQUE_NET_WORK[force_point],
-            1e-7, "10 × the successive differences (1e-8) of the runs that gave the stored value", "abs", details))
+            tolerance, f"{tolerance / OBLIQUE_MEASURED[force_point]:.1f} × the difference measured in full mode "
+            f"({OBLIQUE_MEASURED[force_point]:.2g}), whose extrapolation starts one halving finer than the "
+            "stored value's", "abs", details))
     return results, table
 
 
@@ -228,7 +238,7 @@ def gas(mode, engine):
         core.make_result("energy_balance.gas.driven_lid_work_fraction", abs(fine["final"]["wall_work"]), 1e-3,
                          0.0, "precondition: the driven lid must do work on the gas (>= 1e-3 of the initial "
                          "kinetic energy), else its ledger term is untested", "at_least",
-                         details),
+                         details, precondition=True),
     ]
     return results, table
 

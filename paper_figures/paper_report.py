@@ -83,7 +83,8 @@ def _mean_sd(values: np.ndarray, scale: float, digits: str) -> str:
     return f"{format(float(np.mean(finite)), digits)} ± {format(float(np.std(finite, ddof=1)), digits)}"
 
 
-def _interval_text(interval, digits=".3f", prefix="×", unit="seeds") -> str:
+def interval_text(interval, digits=".3f", prefix="×", unit="seeds") -> str:
+    """A ratio (or mean) with its 95 % interval and the number of seeds (or runs) behind it."""
     if interval.seeds == 0:
         return "–"
     if not np.isfinite(interval.low):
@@ -141,7 +142,7 @@ def markdown(data: dict) -> str:
               "| claim | measure | measured | paper | verdict |", "|---|---|---|---|---|"]
     for claim, measure, interval, paper, outcome in claim_rows(data):
         label = UNITS[measure][0].split(" [")[0] + (" (primary)" if measure == STRENGTH_MEASURES[0] else "")
-        lines.append(f"| {claim.text} | {label} | {_interval_text(interval)} | {paper} | "
+        lines.append(f"| {claim.text} | {label} | {interval_text(interval)} | {paper} | "
                      f"{outcome if outcome is not None else 'undecided (alternative not measured yet)'} |")
     lines += ["", "Verdicts: *reproduced* — the paper's value is inside the interval and the competing value "
               "(1, no effect; for Y/4 the effect ×1.5 at Y; for the monomer length the measured solid Y / solid 2Y "
@@ -152,15 +153,11 @@ def markdown(data: dict) -> str:
     for claim in FLUCTUATION_CLAIMS:
         interval = ratio_interval(data["measures"][claim.numerator]["fluctuation"],
                                   data["measures"][claim.denominator]["fluctuation"])
-        lines.append(f"| {claim.text} | {_interval_text(interval)} | {growth_verdict(interval)} |")
-    differences = np.concatenate([values["strain_at_peak"] - values["strain_at_min_volume"]
-                                  for values in data["measures"].values()])
-    interval = mean_interval(100 * differences)
-    peak_outcome = ("undecided (fewer than 2 runs with both)" if not np.isfinite(interval.low) else
-                    "reproduced (0 inside the interval)" if interval.contains(0.0) else "not reproduced (0 outside)")
+        lines.append(f"| {claim.text} | {interval_text(interval)} | {growth_verdict(interval)} |")
+    interval, peak_outcome = peak_at_minimal_volume(data)
     lines += ["", "## Peak strength at minimal volume", "",
               f"ε1 at peak q − ε1 at minimal volume over every finished run with both inside the run: "
-              f"{_interval_text(interval, '.2f', prefix='', unit='runs')} % strain — {peak_outcome}.", "",
+              f"{interval_text(interval, '.2f', prefix='', unit='runs')} % strain — {peak_outcome}.", "",
               "## Runs that stopped before 10 % strain", ""]
     if data["stopped"]:
         lines += [f"- {name}: at ε1 = {100 * strain:.2f} % ({reason}); its measures cover what it reached."
@@ -170,6 +167,17 @@ def markdown(data: dict) -> str:
     lines += ["", "## Runs left", ""]
     lines.append(", ".join(data["left"]) if data["left"] else "None: every run of the campaign has finished.")
     return "\n".join(lines) + "\n"
+
+
+def peak_at_minimal_volume(data: dict):
+    """The paper's "peak strength at minimal volume": the mean of ε1 at peak q − ε1 at minimal
+    volume [% strain] over every finished run with both inside the run, and its verdict."""
+    differences = np.concatenate([values["strain_at_peak"] - values["strain_at_min_volume"]
+                                  for values in data["measures"].values()])
+    interval = mean_interval(100 * differences)
+    outcome = ("undecided (fewer than 2 runs with both)" if not np.isfinite(interval.low) else
+               "reproduced (0 inside the interval)" if interval.contains(0.0) else "not reproduced (0 outside)")
+    return interval, outcome
 
 
 def _mean_curve(curves, attribute: str):

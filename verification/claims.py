@@ -22,11 +22,13 @@ from typing import Callable
 
 import numpy as np
 
+from refdem.metrics import growth_verdict, ratio_interval
 from refdem.verification.suite import regenerate_command
 
 ROOT = Path(__file__).resolve().parent.parent
 MEDIUM_RUNS = ROOT / "docs" / "results" / "medium" / "runs"
 QUICK_RUNS = ROOT / "docs" / "results" / "quick" / "runs"
+PAPER = ROOT / "docs" / "results" / "paper"
 VERIFICATION = ROOT / "docs" / "verification"
 SAME_STRAIN = 0.25e-2
 """Peak and minimal volume "coincide" when their strains differ by at most this (0.25 %,
@@ -205,6 +207,33 @@ def readme_results() -> str:
     return "\n".join(lines)
 
 
+def readme_paper() -> str:
+    """The verdicts of the paper-size campaign in ``README.md``: the primary measure (peak q)."""
+    from refdem.paper_figures import paper_report
+    from refdem.paper_figures.paper_campaign import FLUCTUATION_CLAIMS, campaign_runs
+
+    data = paper_report.collect(PAPER, campaign_runs())
+    primary = paper_report.STRENGTH_MEASURES[0]
+    lines = ["| claim | paper | peak q = σ1 − σ3: ratio of means [95 % interval] (seeds) | verdict |",
+             "|---|---|---|---|"]
+    for claim, measure, interval, paper, outcome in paper_report.claim_rows(data):
+        if measure == primary:
+            lines.append(f"| {claim.text} | {paper} | {paper_report.interval_text(interval)} | "
+                         f"{outcome if outcome is not None else 'undecided (alternative not measured yet)'} |")
+    for claim in FLUCTUATION_CLAIMS:
+        interval = ratio_interval(data["measures"][claim.numerator]["fluctuation"],
+                                  data["measures"][claim.denominator]["fluctuation"])
+        lines.append(f"| {claim.text} | grow | {paper_report.interval_text(interval)} (sd of σ1 after the peak) | "
+                     f"{growth_verdict(interval)} |")
+    interval, outcome = paper_report.peak_at_minimal_volume(data)
+    lines.append(f"| peak strength at minimal volume: ε1 at peak q − ε1 at minimal volume | 0 | "
+                 f"{paper_report.interval_text(interval, '.2f', prefix='', unit='runs')} % strain | {outcome} |")
+    finished = sum(len(seeds) for seeds in data["finished"].values())
+    lines += ["", f"{finished} of {finished + len(data['left'])} runs of the campaign finished; the runs left are "
+              "listed in `docs/results/paper/results.md`."]
+    return "\n".join(lines)
+
+
 def _results_by_name() -> dict:
     payload = json.loads((VERIFICATION / "results.json").read_text())
     return payload, {entry["name"]: entry for entry in payload["results"]}
@@ -277,6 +306,7 @@ CLAIMS = [
     Claim("docs/results/README.md", "quick-claims", quick_claims),
     Claim("docs/results/README.md", "medium-claims", medium_claims),
     Claim("README.md", "results", readme_results),
+    Claim("README.md", "paper", readme_paper),
     Claim("README.md", "verification", readme_verification),
 ]
 """Registered (document, block, generator) triples."""

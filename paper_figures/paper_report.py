@@ -206,7 +206,8 @@ def write_figures(data: dict, out_dir: Path) -> list[Path]:
         def draw(axes, shown=shown):
             for name, curves in shown.items():
                 grid, mean, low, high = _mean_curve(curves, "sigma1")
-                line, = axes[0].plot(100 * grid, mean, linewidth=1.2, label=f"{name} ({len(curves)} seed{'' if len(curves) == 1 else 's'})")
+                seeds = f"{len(curves)} seed" + ("" if len(curves) == 1 else "s")
+                line, = axes[0].plot(100 * grid, mean, linewidth=1.2, label=f"{name} ({seeds})")
                 axes[0].fill_between(100 * grid, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
                 grid, mean, low, high = _mean_curve(curves, "volume")
                 axes[1].plot(100 * grid, mean, color=line.get_color(), linewidth=1.2)

@@ -174,11 +174,12 @@ def run_with_output(
         rows = load_checkpoint(checkpoint_path, simulation)
         columns, recorded = list(make_row()), list(rows[0]) if rows else []
         if recorded and recorded != columns:
+            missing = sorted(set(columns) - set(recorded)) or "none"
+            extra = sorted(set(recorded) - set(columns)) or "none"
             raise ValueError(
-                f"{checkpoint_path} holds rows with other columns than this run writes (missing "
-                f"{sorted(set(columns) - set(recorded)) or 'none'}, extra {sorted(set(recorded) - set(columns)) or 'none'}): "
-                f"it was written by another version of refdem or with other observers; delete {out_dir} to start "
-                "the run again")
+                f"{checkpoint_path} holds rows with other columns than this run writes (missing {missing}, "
+                f"extra {extra}): it was written by another version of refdem or with other observers; "
+                f"delete {out_dir} to start the run again")
     else:
         if resume and (out_dir / "timeseries.csv").exists():
             sys.stderr.write(f"[refdem] {out_dir} has output but no checkpoint; starting again from step 0\n")

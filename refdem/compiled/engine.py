@@ -189,8 +189,8 @@ class CompiledEngine:
         """
         outputs = _timed_first_call(
             compiled_step.advance, state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
-            *self._memory_arrays(state.memory), self._neighbour_list, state.servo_speed, *self._geometry, self._monomer_offsets,
-            *self._bodies, *self._gear, *self._servo, self.parameters, self.switches,
+            *self._memory_arrays(state.memory), self._neighbour_list, state.servo_speed, *self._geometry,
+            self._monomer_offsets, *self._bodies, *self._gear, *self._servo, self.parameters, self.switches,
         )
         (status, position, angle, velocity, angular_velocity, nordsieck, keys, spring, area, servo_speed,
          body_force, contact_count, body_contact_count, power, worst_ratio, worst_first, worst_second,

@@ -551,9 +551,9 @@ def _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, toler
     """Clip the polygon in rows ``_A_X``, ``_A_Y`` by the half-planes of Q's front chain.
 
     The front chain J (``chain`` edge indices in row ``_CHAIN``, :func:`_front_chain`) holds
-    the edges of Q that reach below ``high``; ∩_J H_j agrees with Q below ``high`` (the rays
-    continuing the chain's end edges point upwards), and the polygon lies below ``high``, so
-    clipping by J is clipping by Q. A half-plane that holds the disc (centre, reach) leaves
+    the edges of Q that reach below the top h of the slab; ∩_J H_j agrees with Q below h
+    (the rays continuing the chain's end edges point upwards), and the polygon lies below h,
+    so clipping by J is clipping by Q. A half-plane that holds the disc (centre, reach) leaves
     the polygon unchanged and is skipped; one that excludes the disc leaves nothing.
     Clipping starts at the edge that the disc centre lies deepest outside of, which leaves a
     small cap for the other edges (the order only changes rounding).
@@ -605,6 +605,7 @@ def _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, toler
         if count < 3:
             return vertices, count, degenerate
     return vertices, count, degenerate
+
 
 @njit(cache=True)
 def _classify_edges(work, vertices, count, n, m, tolerance):

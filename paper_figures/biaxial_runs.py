@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -154,7 +155,9 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
     ValueError
         When two different cells have the same folder name.
     RunsStopped
-        After every run has ended, when some of them stopped (naming them).
+        After every run has ended, when some of them stopped or failed (a resume refused, a
+        simulation error): naming each. Each is also said on stderr when it happens, and the
+        other runs go on.
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
@@ -176,24 +179,30 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         _run_on_dask(pending, folders, scheduler, engine, animate)
         return folders
     failures = []
+
+    def failed(name: str, error: Exception) -> None:
+        # said at once (a sweep runs for hours), and the other runs go on
+        failures.append(f"{name}: {error}")
+        print(f"[refdem] run {name} stopped: {error}", file=sys.stderr, flush=True)
+
     if workers == 1 or len(pending) == 1:
         for name, cell in pending:
             try:
                 run_one(cell, folders[name], engine, animate=cell.label in animate)
-            except RuntimeError as error:
-                failures.append(str(error))
+            except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
+                failed(name, error)
     else:
         processes = min(workers, len(pending))
         threads = max(1, (os.cpu_count() or 1) // processes)
         # forkserver: a parent that has run the compiled engine holds OpenMP threads, and forking it is unsafe
         with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("forkserver")) as pool:
-            futures = [pool.submit(run_one, cell, folders[name], engine, threads, cell.label in animate)
-                       for name, cell in pending]
-            for future in futures:
+            futures = {pool.submit(run_one, cell, folders[name], engine, threads, cell.label in animate): name
+                       for name, cell in pending}
+            for future in as_completed(futures):
                 try:
                     future.result()
-                except RuntimeError as error:
-                    failures.append(str(error))
+                except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
+                    failed(futures[future], error)
     if failures:
         raise RunsStopped("; ".join(failures))
     return folders

@@ -11,6 +11,7 @@ import csv
 import io
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -96,9 +97,18 @@ def save_npz(path: str | Path, arrays: dict) -> Path:
 
 
 def load_npz(path: str | Path) -> dict:
-    """Load an npz file fully into a dict of arrays."""
-    with np.load(path, allow_pickle=False) as data:
-        return {key: data[key] for key in data.files}
+    """Load an npz file fully into a dict of arrays.
+
+    Raises ValueError naming the file when it is not a readable npz archive (truncated,
+    overwritten, or not written by refdem); a missing file raises FileNotFoundError.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {key: data[key] for key in data.files}
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+        raise ValueError(f"{path} is not a readable state file ({error})") from None
 
 
 def write_vtp(path: str | Path, polygons: list[np.ndarray], cell_data: dict[str, np.ndarray] | None = None,

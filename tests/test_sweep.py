@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
-from refdem.paper_figures.biaxial_runs import is_finished, run_dir, run_variants
+from refdem.paper_figures.biaxial_runs import RunsStopped, is_finished, run_dir, run_variants
 from refdem.biaxial import BiaxialCell
 from refdem.cli import main
 from refdem.cli.figures import load_sweep
@@ -129,3 +131,14 @@ def test_a_committed_run_without_its_binary_states_is_not_rerun(tmp_path):
     run_variants([cell], tmp_path, workers=1)
     assert csv.stat().st_mtime_ns == before
     assert not is_finished(BiaxialCell(**{**TINY, "max_strain": 0.006}), folder)  # another cell's summary
+
+
+def test_a_run_that_fails_is_said_at_once_and_the_others_still_run(tmp_path, capsys):
+    bad, good = tiny_cells()
+    preparation = run_dir(tmp_path, bad) / "preparation"
+    preparation.mkdir(parents=True)
+    (preparation / "checkpoint.npz").write_bytes(b"not a checkpoint")  # its resume fails
+    with pytest.raises(RunsStopped, match=re.escape(bad.label) + ".*not a readable state file"):
+        run_variants([bad, good], tmp_path, workers=1)
+    assert is_finished(good, run_dir(tmp_path, good))
+    assert f"[refdem] run {bad.label} stopped:" in capsys.readouterr().err

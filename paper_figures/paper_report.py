@@ -23,7 +23,7 @@ import numpy as np
 from refdem.paper_figures.biaxial_runs import is_finished, load_curve, write_png
 from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS, VARIANTS,
                                                  campaign_runs, run_name)
-from refdem.io import atomic_write_text
+from refdem.io import atomic_write_text, read_csv
 from refdem.metrics import (MEASURE_NAMES, growth_verdict, mean_interval, ratio_interval, verdict)
 from refdem.run_summary import read_summary
 
@@ -38,8 +38,15 @@ UNITS = {"peak_sigma1": ("peak σ1 [N/m]", 1.0, ".4g"), "peak_deviator": ("peak 
          "packing_fraction": ("packing fraction", 1.0, ".4f"), "coordination": ("coordination", 1.0, ".3f"),
          "sigma3_mean": ("σ3 mean [N/m]", 1.0, ".5g"), "sigma3_sd": ("σ3 sd [N/m]", 1.0, ".3g"),
          "sigma3_min": ("σ3 min [N/m]", 1.0, ".5g"), "sigma3_max": ("σ3 max [N/m]", 1.0, ".5g"),
-         "fluctuation": ("fluctuation [N/m]", 1.0, ".3g")}
+         "fluctuation": ("fluctuation [N/m]", 1.0, ".3g"),
+         "initial_fabric_a": ("fabric a at ε1 = 0", 1.0, ".3f"),
+         "initial_fabric_tilt": ("fabric axis from vertical at ε1 = 0 [°]", 1.0, ".1f")}
 """Measure -> (column heading, scale, format)."""
+
+FABRIC_MEASURES = ("initial_fabric_a", "initial_fabric_tilt")
+"""The contact-normal fabric at the start of compression (first row of the compression CSV,
+``docs/biaxial.md``): its anisotropy a and the angle of its major axis from the vertical
+(the compression axis), 0–90°. NaN for runs whose CSV has no fabric columns."""
 
 
 def collect(out_dir: str | Path, runs: dict) -> dict:
@@ -49,7 +56,7 @@ def collect(out_dir: str | Path, runs: dict) -> dict:
     out_dir = Path(out_dir)
     measures, finished, folders, left, stopped = {}, {}, {}, [], {}
     for variant_name in VARIANTS:
-        values = {name: np.full(len(SEEDS), math.nan) for name in MEASURE_NAMES}
+        values = {name: np.full(len(SEEDS), math.nan) for name in (*MEASURE_NAMES, *FABRIC_MEASURES)}
         finished[variant_name], folders[variant_name] = [], {}
         for position, seed in enumerate(SEEDS):
             name = run_name(variant_name, seed)
@@ -66,6 +73,10 @@ def collect(out_dir: str | Path, runs: dict) -> dict:
             folders[variant_name][seed] = folder
             for measure in MEASURE_NAMES:
                 values[measure][position] = summary["measures"][measure]
+            columns = read_csv(folder / "compression" / "timeseries.csv")
+            if "fabric_a" in columns:
+                values["initial_fabric_a"][position] = columns["fabric_a"][0]
+                values["initial_fabric_tilt"][position] = abs(columns["fabric_direction"][0] - 90.0)
         measures[variant_name] = values
     base = next(iter(runs.values()))
     order = list(runs)
@@ -127,7 +138,7 @@ def markdown(data: dict) -> str:
         "`refdem sweep examples/sweep_paper.toml --out docs/results/paper --engine compiled`.", "",
         "## Per variant: mean ± sd over the finished seeds", "",
     ]
-    columns = list(MEASURE_NAMES)
+    columns = [*MEASURE_NAMES, *FABRIC_MEASURES]
     lines.append("| variant | seeds | " + " | ".join(UNITS[name][0] for name in columns) + " |")
     lines.append("|---|---|" + "---|" * len(columns))
     for variant_name, values in data["measures"].items():

@@ -39,15 +39,17 @@ def test_the_first_claims_come_first_for_every_seed():
     assert quarter.youngs_modulus == 2.5e6 and quarter.dt_fraction == cells["c30-e1.0-seed1"].dt_fraction / 2
 
 
-def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, stopped=None) -> None:
-    """A finished run: summary with known measures and a compression CSV with a humped curve."""
+def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, stopped=None, fabric=None) -> None:
+    """A finished run: summary with known measures and a compression CSV with a humped curve
+    (with the contact-fabric columns when ``fabric`` = (a, direction in degrees) is given)."""
     strain = np.linspace(0.0, 0.1, 101)
     sigma3 = np.full_like(strain, 1e4)
     sigma1 = sigma3 + peak_deviator * np.minimum(strain / 0.03, 1.0) * np.exp(-np.maximum(strain - 0.03, 0) / 0.2)
     volume = 1.0 - 0.01 * strain + 0.2 * np.maximum(strain - 0.03, 0) ** 2
+    extra = {} if fabric is None else {"fabric_a": fabric[0], "fabric_direction": fabric[1]}
     write_csv(folder / "compression" / "timeseries.csv",
               [{"step": index, "strain": strain[index], "sigma1": sigma1[index], "sigma3_left": 1e4,
-                "sigma3_right": 1e4, "volume": volume[index]} for index in range(len(strain))])
+                "sigma3_right": 1e4, "volume": volume[index], **extra} for index in range(len(strain))])
     measures = {name: 1.0 for name in MEASURE_NAMES}
     measures.update(peak_deviator=peak_deviator, peak_sigma1=peak_deviator + 1e4, fluctuation=fluctuation,
                     strain_at_peak=0.03, strain_at_min_volume=0.03, peak_within_run=True)
@@ -64,7 +66,8 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
         for variant, q, fluctuation in (("solid-e1.0", q0, 100.0), ("solid-e1.8", 1.7 * q0, 100.0 + 10 * seed),
                                         ("c0-e1.0", q0, 100.0), ("c30-e1.0", 1.2 * q0, 100.0 - 5 * seed)):
             name = paper_campaign.run_name(variant, seed)
-            synthetic_run(tmp_path / "runs" / name, runs[name], q, fluctuation)
+            fabric = (0.5, 179.0) if variant == "solid-e1.8" else None
+            synthetic_run(tmp_path / "runs" / name, runs[name], q, fluctuation, fabric=fabric)
     quarter = paper_campaign.run_name("c30-e1.0-Y4", 1)
     synthetic_run(tmp_path / "runs" / quarter, runs[quarter], 2e4, 100.0, stopped="step 9: runaway overlap")
     assert main(["figures", "--paper", "--out", str(tmp_path)]) == 0
@@ -81,6 +84,9 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
     assert "| elongation 1.0 → 1.8 raises the strength (solid dodecagons, Fig. 7) | peak q (primary) | ×1.700" in text
     assert "fluctuations grow with elongation (solid, ε 1.8 / 1.0) | ×1.200" in text  # (110+120+130)/300
     assert "- c30-e1.0-Y4-seed1: at ε1 = 10.00 % (step 9: runaway overlap)" in text
+    variant_rows = {line.split(" | ")[0].strip("| "): line for line in text.splitlines() if line.startswith("| ")}
+    assert variant_rows["solid-e1.8"].endswith("| 0.500 ± 0.000 | 89.0 ± 0.0 |")  # a and its tilt from vertical
+    assert variant_rows["solid-e1.0"].endswith("| – | – |")  # no fabric columns in its CSV
     left = text.split("## Runs left")[1]
     assert "solid-e1.4-seed1" in left and "c30-e1.8-seed1" in left and "solid-e1.0-seed1" not in left
     assert (tmp_path / "fig7_elongation.png").stat().st_size > 10_000

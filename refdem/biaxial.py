@@ -31,6 +31,7 @@ import numpy as np
 
 from refdem import paper_defaults, shapes
 from refdem.bodies import make_body_template
+from refdem.integrate import rescaled_nordsieck
 from refdem.io import load_npz, save_npz
 from refdem.run_summary import write_summary
 from refdem import observables
@@ -402,7 +403,8 @@ def prepare(cell: BiaxialCell, out_dir: Path, progress: bool = False, engine: st
     return prepared
 
 
-def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.ndarray) -> State:
+def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.ndarray,
+                    preparation_dt: float | None = None) -> State:
     """The prepared state as the first state of the compression ``simulation``.
 
     Everything of the preparation's last step carries over (positions, velocities, Nordsieck
@@ -416,6 +418,11 @@ def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.nda
         The compression simulation (same bodies, in the same order, as the preparation).
     prepared : dict
         What :func:`prepare` returns.
+    preparation_dt : float, optional
+        The preparation's time step [s], when the compression runs another time step or Gear
+        order: the Nordsieck vectors are then rescaled to the compression's
+        (:func:`refdem.integrate.rescaled_nordsieck`); by default the compression continues
+        with the preparation's integrator.
     """
     arrays = {key[len(PREPARED_STATE_PREFIX):]: value for key, value in prepared.items()
               if key.startswith(PREPARED_STATE_PREFIX)}
@@ -427,15 +434,20 @@ def continued_state(simulation: Simulation, prepared: dict, lid_velocity: np.nda
     velocity[lid] = lid_velocity
     servo_speed_of = dict(zip(np.asarray(prepared["servo_body"]).tolist(), previous.servo_speed))
     servo_speed = np.array([servo_speed_of[int(body)] for body in simulation.model.servo.body])
-    return replace(previous, step=0, time=0.0, velocity=velocity, servo_speed=servo_speed)
+    nordsieck = previous.nordsieck
+    if preparation_dt is not None:
+        nordsieck = rescaled_nordsieck(nordsieck, simulation.dt / preparation_dt, simulation.model.integrator.values)
+    return replace(previous, step=0, time=0.0, velocity=velocity, servo_speed=servo_speed, nordsieck=nordsieck)
 
 
-def compression_simulation(cell: BiaxialCell, prepared: dict, engine: str | None = None) -> Simulation:
+def compression_simulation(cell: BiaxialCell, prepared: dict, engine: str | None = None,
+                           preparation_dt: float | None = None) -> Simulation:
     """The compression of ``cell`` at its first step, continuing the ``prepared`` state
-    (``engine`` defaults to :func:`refdem.simulation.preferred_engine`)."""
+    (``engine`` defaults to :func:`refdem.simulation.preferred_engine`; ``preparation_dt``:
+    see :func:`continued_state`)."""
     scene = cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"])
     simulation = Simulation(scene, engine=engine or preferred_engine())
-    simulation.state = continued_state(simulation, prepared, np.array([0.0, -cell.lid_speed]))
+    simulation.state = continued_state(simulation, prepared, np.array([0.0, -cell.lid_speed]), preparation_dt)
     return simulation
 
 
@@ -452,12 +464,13 @@ def solid_area(cell: BiaxialCell) -> float:
 
 
 def compress(cell: BiaxialCell, out_dir: Path, prepared: dict, progress: bool = False, engine: str | None = None,
-             on_output=None):
+             on_output=None, preparation_dt: float | None = None):
     """Run (or resume) the compression to ``max_strain``; returns the RunResult.
 
     ``on_output(simulation, rows)`` is called at step 0 and after every CSV row (pictures,
-    ParaView files; see :func:`refdem.runner.run_with_output`)."""
-    simulation = compression_simulation(cell, prepared, engine)
+    ParaView files; see :func:`refdem.runner.run_with_output`); ``preparation_dt``: see
+    :func:`continued_state`."""
+    simulation = compression_simulation(cell, prepared, engine, preparation_dt)
     thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
     initial_height = prepared_dimensions(prepared)[1]
     steps = int(math.ceil(cell.max_strain * initial_height / cell.lid_speed / simulation.dt))

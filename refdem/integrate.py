@@ -87,6 +87,35 @@ def _check_dt(dt):
         raise ValueError(f"time step dt must be finite and > 0, got {dt!r}")
 
 
+def rescaled_nordsieck(nordsieck, dt_ratio, values):
+    """The scaled Nordsieck array of the same motion for another time step and Gear order.
+
+    Row k holds dt^k/k! · d^k r/dt^k, so for a time step ``dt_ratio`` times as long it is
+    multiplied by ``dt_ratio``^k. A longer array keeps its first ``values`` rows; the rows a
+    shorter one lacks (the higher derivatives) start at zero, as at the start of a run
+    (:meth:`GearIntegrator.initial_nordsieck`).
+
+    Parameters
+    ----------
+    nordsieck : ndarray, shape (v, n, d)
+    dt_ratio : float
+        New time step / old time step.
+    values : int
+        Gear values of the new array.
+
+    Returns
+    -------
+    ndarray, shape (values, n, d)
+    """
+    _check_values(values)
+    _check_dt(dt_ratio)
+    nordsieck = np.asarray(nordsieck, dtype=np.float64)
+    rows = min(values, nordsieck.shape[0])
+    rescaled = np.zeros((values,) + nordsieck.shape[1:])
+    rescaled[:rows] = nordsieck[:rows] * (float(dt_ratio) ** np.arange(rows))[:, None, None]
+    return rescaled
+
+
 def gear_corrector_coefficients(values, velocity_dependent_forces=True):
     """Return the stored Gear corrector vector c (docs/model.md#time-integration, the table).
 

@@ -13,6 +13,7 @@ from refdem.integrate import (
     derive_gear_corrector_coefficients,
     gear_corrector_coefficients,
     pascal_matrix,
+    rescaled_nordsieck,
 )
 
 OMEGA = 1.0
@@ -227,3 +228,22 @@ def test_bad_shapes_raise():
         integrator.correct(np.zeros((4, 2, 3)), np.zeros((2, 2)))
     with pytest.raises(ValueError, match="coefficients"):
         GearIntegrator(4, 0.1, np.zeros(3))
+
+
+def test_rescaled_nordsieck_is_exact_for_a_polynomial_motion():
+    # r(t) = Σ c_k t^k: row k of the scaled Nordsieck array at step dt is c_k dt^k
+    coefficients = np.array([0.3, -1.2, 2.5, 0.7, -4.0])
+
+    def scaled(dt, values):
+        return np.array([coefficients[k] * dt**k for k in range(values)])[:, None, None] * np.ones((1, 2, 3))
+    np.testing.assert_allclose(rescaled_nordsieck(scaled(1e-4, 5), 0.25, 5), scaled(2.5e-5, 5), rtol=1e-14)
+    np.testing.assert_allclose(rescaled_nordsieck(scaled(1e-4, 5), 2.0, 3), scaled(2e-4, 3), rtol=1e-14)
+    longer = rescaled_nordsieck(scaled(1e-4, 3), 0.5, 6)
+    np.testing.assert_allclose(longer[:3], scaled(5e-5, 3), rtol=1e-14)
+    assert not longer[3:].any()  # the derivatives the 3-value array lacks start at zero
+
+
+@pytest.mark.parametrize("ratio, values", [(0.0, 3), (-1.0, 3), (float("nan"), 3), (1.0, 7)])
+def test_rescaled_nordsieck_refuses_bad_input(ratio, values):
+    with pytest.raises(ValueError):
+        rescaled_nordsieck(np.zeros((3, 1, 3)), ratio, values)

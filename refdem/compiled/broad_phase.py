@@ -61,6 +61,25 @@ def _boxes_overlap(lower, upper, first, second):
 
 
 @njit(cache=True)
+def _box_sides(lower, upper):
+    """Largest side of every box (M,) [m], and whether all its corners are finite (M,)."""
+    monomers = len(lower)
+    side = np.empty(monomers)
+    finite = np.empty(monomers, dtype=np.bool_)
+    for monomer in range(monomers):
+        side[monomer] = max(upper[monomer, 0] - lower[monomer, 0], upper[monomer, 1] - lower[monomer, 1])
+        finite[monomer] = (np.isfinite(lower[monomer, 0]) and np.isfinite(lower[monomer, 1])
+                           and np.isfinite(upper[monomer, 0]) and np.isfinite(upper[monomer, 1]))
+    return side, finite
+
+
+@njit(cache=True)
+def _median_side(side, finite):
+    """Median side of the finite boxes (0 when there are none) [m]."""
+    return np.median(side[finite]) if finite.any() else 0.0
+
+
+@njit(cache=True)
 def candidate_pairs(lower, upper, monomer_body, body_is_free):
     """Monomer pairs with overlapping boxes, of different bodies, at least one body free.
 
@@ -78,13 +97,8 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
         corner pairs with nothing (the engine stops at a non-finite state before this).
     """
     monomers = len(monomer_body)
-    side = np.empty(monomers)
-    finite = np.empty(monomers, dtype=np.bool_)
-    for monomer in range(monomers):
-        side[monomer] = max(upper[monomer, 0] - lower[monomer, 0], upper[monomer, 1] - lower[monomer, 1])
-        finite[monomer] = (np.isfinite(lower[monomer, 0]) and np.isfinite(lower[monomer, 1])
-                           and np.isfinite(upper[monomer, 0]) and np.isfinite(upper[monomer, 1]))
-    limit = LARGE_MONOMER_FACTOR * np.median(side[finite]) if finite.any() else 0.0
+    side, finite = _box_sides(lower, upper)
+    limit = LARGE_MONOMER_FACTOR * _median_side(side, finite)
     is_large = finite & (side > limit)
     is_small = finite & ~is_large
     cell = 0.0
@@ -230,11 +244,7 @@ def listed_candidate_pairs(lower, upper, monomer_body, body_is_free, list_first,
                 valid = False
                 break
     if not valid:
-        side = np.empty(monomers)
-        for monomer in range(monomers):
-            side[monomer] = max(upper[monomer, 0] - lower[monomer, 0], upper[monomer, 1] - lower[monomer, 1])
-        finite_side = side[np.isfinite(side)]
-        skin = SKIN_FRACTION * np.median(finite_side) if len(finite_side) > 0 else 0.0
+        skin = SKIN_FRACTION * _median_side(*_box_sides(lower, upper))
         list_lower = lower - skin
         list_upper = upper + skin
         list_first, list_second = candidate_pairs(list_lower, list_upper, monomer_body, body_is_free)

@@ -335,30 +335,10 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     direction_x = 0.5 * (q_low_x + q_high_x - p_low_x - p_high_x)
     direction_y = 0.5 * (q_low_y + q_high_y - p_low_y - p_high_y)
     margin = CHAIN_MARGIN * scale * math.hypot(direction_x, direction_y)
-    high = -np.inf
-    top = 0
-    for index in range(n):
-        vertex_x = x[p, index] - reference_x
-        vertex_y = y[p, index] - reference_y
-        work[_P_X, index] = vertex_x
-        work[_P_Y, index] = vertex_y
-        projection = direction_x * vertex_x + direction_y * vertex_y
-        work[_P_PROJECTION, index] = projection
-        if projection > high:
-            high = projection
-            top = index
-    low = np.inf
-    bottom = 0
-    for index in range(m):
-        vertex_x = x[q, index] - reference_x
-        vertex_y = y[q, index] - reference_y
-        work[_Q_X, index] = vertex_x
-        work[_Q_Y, index] = vertex_y
-        projection = direction_x * vertex_x + direction_y * vertex_y
-        work[_Q_PROJECTION, index] = projection
-        if projection < low:
-            low = projection
-            bottom = index
+    _, _, high, top = _projected_copy(work, x, y, p, n, reference_x, reference_y, direction_x, direction_y,
+                                      _P_X, _P_PROJECTION)
+    low, bottom, _, _ = _projected_copy(work, x, y, q, m, reference_x, reference_y, direction_x, direction_y,
+                                        _Q_X, _Q_PROJECTION)
     high += margin
     low -= margin
     if high < low:
@@ -452,6 +432,33 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
             results[row, 8] = mean_x + shift * gradient_y / chord_length + reference_x
             results[row, 9] = mean_y - shift * gradient_x / chord_length + reference_y
     return True
+
+
+@njit(cache=True, inline="always")
+def _projected_copy(work, x, y, polygon, count, reference_x, reference_y, direction_x, direction_y, rows,
+                    projection_row):
+    """Copy a polygon's vertices relative to the reference point into rows ``rows``,
+    ``rows + 1`` of ``work``, and their projections on the direction u into ``projection_row``.
+
+    Returns
+    -------
+    lowest, lowest_index, highest, highest_index
+        The smallest and largest projection and the first vertex that has each.
+    """
+    lowest, lowest_index = np.inf, 0
+    highest, highest_index = -np.inf, 0
+    for index in range(count):
+        vertex_x = x[polygon, index] - reference_x
+        vertex_y = y[polygon, index] - reference_y
+        work[rows, index] = vertex_x
+        work[rows + 1, index] = vertex_y
+        projection = direction_x * vertex_x + direction_y * vertex_y
+        work[projection_row, index] = projection
+        if projection < lowest:
+            lowest, lowest_index = projection, index
+        if projection > highest:
+            highest, highest_index = projection, index
+    return lowest, lowest_index, highest, highest_index
 
 
 @njit(cache=True, inline="always")

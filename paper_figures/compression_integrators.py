@@ -18,14 +18,14 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 
-from refdem.biaxial import compress, prepare, prepared_dimensions, solid_area
+from refdem.biaxial import compress_with_summary, prepare
 from refdem.io import atomic_write_text
+from refdem.paper_figures.biaxial_runs import is_finished
 from refdem.paper_figures.paper_campaign import PAPER_CELL
-from refdem.run_summary import read_summary, write_summary
+from refdem.run_summary import read_summary
 from refdem.simulation import ENGINES, SimulationError, preferred_engine
 
 BASE = replace(PAPER_CELL, particles=400, max_settle_time=1.0, output_every=500, seed=1)
@@ -50,17 +50,12 @@ def run(out_dir: str | Path, engine: str | None = None, base=BASE, settings=SETT
     for values, fraction in settings:
         cell = replace(base, gear_values=values, dt_fraction=fraction)
         folder = out_dir / "runs" / run_name(values, fraction)
-        finished = read_summary(folder)
-        if finished is not None and finished["cell"] == asdict(cell):
+        if is_finished(cell, folder):
             continue
-        wall, cpu = time.perf_counter(), time.process_time()
-        stopped = None
         try:
-            compress(cell, folder, prepared, engine=engine, preparation_dt=preparation_dt)
-        except SimulationError as error:
-            stopped = str(error)
-        write_summary(cell, folder, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
-                      (time.perf_counter() - wall, time.process_time() - cpu), stopped)
+            compress_with_summary(cell, folder, prepared, engine, preparation_dt=preparation_dt)
+        except SimulationError:
+            pass  # its summary says where and why it stopped; the table shows it
     return write(out_dir, base, settings)
 
 

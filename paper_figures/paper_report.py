@@ -123,6 +123,16 @@ def claim_rows(data: dict) -> list[tuple]:
     return rows
 
 
+def fluctuation_rows(data: dict) -> list[tuple]:
+    """(claim, interval, verdict) of every fluctuation claim (sd of σ1 after the peak)."""
+    rows = []
+    for claim in FLUCTUATION_CLAIMS:
+        interval = ratio_interval(data["measures"][claim.numerator]["fluctuation"],
+                                  data["measures"][claim.denominator]["fluctuation"])
+        rows.append((claim, interval, growth_verdict(interval)))
+    return rows
+
+
 def markdown(data: dict) -> str:
     """The text of ``results.md``."""
     cell = data["base"]
@@ -161,10 +171,8 @@ def markdown(data: dict) -> str:
               "seeds that would decide at the observed spread. For “> 1” claims the interval must lie above 1.", "",
               "## Fluctuations (sd of σ1 about its running mean after the peak)", "",
               "| claim | measured | verdict |", "|---|---|---|"]
-    for claim in FLUCTUATION_CLAIMS:
-        interval = ratio_interval(data["measures"][claim.numerator]["fluctuation"],
-                                  data["measures"][claim.denominator]["fluctuation"])
-        lines.append(f"| {claim.text} | {interval_text(interval)} | {growth_verdict(interval)} |")
+    for claim, interval, outcome in fluctuation_rows(data):
+        lines.append(f"| {claim.text} | {interval_text(interval)} | {outcome} |")
     interval, peak_outcome = peak_at_minimal_volume(data)
     lines += ["", "## Peak strength at minimal volume", "",
               f"ε1 at peak q − ε1 at minimal volume over every finished run with both inside the run: "

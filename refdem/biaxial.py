@@ -499,13 +499,25 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, progress: bool = False, eng
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     prepared = prepare(cell, out_dir, progress=progress, engine=engine)
+    return compress_with_summary(cell, out_dir, prepared, engine, progress=progress, on_output=on_output)
+
+
+def compress_with_summary(cell: BiaxialCell, out_dir: str | Path, prepared: dict, engine: str,
+                          progress: bool = False, on_output=None, preparation_dt: float | None = None):
+    """:func:`compress` ``prepared`` into ``out_dir``, then write ``summary.json`` (also when
+    the compression stops with a ``SimulationError``, which is then raised again); returns
+    the RunResult. ``preparation_dt``: see :func:`continued_state`."""
     wall_started, cpu_started = time.perf_counter(), time.process_time()
-    try:
-        result = compress(cell, out_dir, prepared, progress=progress, engine=engine, on_output=on_output)
-    except SimulationError as error:
+
+    def summarize(stopped: str | None = None) -> None:
         write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
-                      (time.perf_counter() - wall_started, time.process_time() - cpu_started), str(error))
+                      (time.perf_counter() - wall_started, time.process_time() - cpu_started), stopped)
+
+    try:
+        result = compress(cell, Path(out_dir), prepared, progress=progress, engine=engine, on_output=on_output,
+                          preparation_dt=preparation_dt)
+    except SimulationError as error:
+        summarize(str(error))
         raise
-    write_summary(cell, out_dir, prepared, solid_area(cell), prepared_dimensions(prepared), engine,
-                  (time.perf_counter() - wall_started, time.process_time() - cpu_started))
+    summarize()
     return result

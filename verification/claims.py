@@ -22,7 +22,6 @@ from typing import Callable
 
 import numpy as np
 
-from refdem.metrics import growth_verdict, ratio_interval
 from refdem.verification.suite import regenerate_command
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -210,7 +209,7 @@ def readme_results() -> str:
 def readme_paper() -> str:
     """The verdicts of the paper-size campaign in ``README.md``: the primary measure (peak q)."""
     from refdem.paper_figures import paper_report
-    from refdem.paper_figures.paper_campaign import FLUCTUATION_CLAIMS, campaign_runs
+    from refdem.paper_figures.paper_campaign import campaign_runs
 
     data = paper_report.collect(PAPER, campaign_runs())
     primary = paper_report.STRENGTH_MEASURES[0]
@@ -220,11 +219,9 @@ def readme_paper() -> str:
         if measure == primary:
             lines.append(f"| {claim.text} | {paper} | {paper_report.interval_text(interval)} | "
                          f"{outcome if outcome is not None else 'undecided (alternative not measured yet)'} |")
-    for claim in FLUCTUATION_CLAIMS:
-        interval = ratio_interval(data["measures"][claim.numerator]["fluctuation"],
-                                  data["measures"][claim.denominator]["fluctuation"])
+    for claim, interval, outcome in paper_report.fluctuation_rows(data):
         lines.append(f"| {claim.text} | grow | {paper_report.interval_text(interval)} (sd of σ1 after the peak) | "
-                     f"{growth_verdict(interval)} |")
+                     f"{outcome} |")
     interval, outcome = paper_report.peak_at_minimal_volume(data)
     lines.append(f"| peak strength at minimal volume: ε1 at peak q − ε1 at minimal volume | 0 | "
                  f"{paper_report.interval_text(interval, '.2f', prefix='', unit='runs')} % strain | {outcome} |")

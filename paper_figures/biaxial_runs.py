@@ -74,12 +74,13 @@ def is_finished(cell: BiaxialCell, folder: str | Path) -> bool:
 
     A run is finished when its ``summary.json`` belongs to ``cell`` (the summary is written
     last, and it is committed with the CSVs, so a checkout without the binary states still
-    knows its finished runs), or, for runs without a summary, when ``compression/`` holds the
-    final state and the CSV reaches ``max_strain``.
+    knows its finished runs; a field the summary lacks is a later field, and the run had its
+    default), or, for runs without a summary, when ``compression/`` holds the final state and
+    the CSV reaches ``max_strain``.
     """
     summary = read_summary(folder)
     if summary is not None:
-        return summary["cell"] == asdict(cell)
+        return {**asdict(BiaxialCell()), **summary["cell"]} == asdict(cell)
     compression = Path(folder) / "compression"
     if not (compression / "final_state.npz").exists() or not (compression / "timeseries.csv").exists():
         return False

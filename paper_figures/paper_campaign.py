@@ -23,6 +23,13 @@ fraction 0.875 against 0.808, a peak at minimal volume; docs/biaxial.md gives th
 
 SEEDS = (1, 2, 3)
 
+LATER_GUARD = 0.5
+"""``max_overlap_fraction`` of the SECOND and THIRD groups. At the default 0.25 the guard
+stopped two of the six first cluster runs at a lid contact, c-30 % seed 1 at 6.5 % strain
+(after its peak) and c-15 % seed 1 at 3.1 % (before it): a lid–monomer overlap at a quarter
+of the monomer under a force chain, not a blow-up. The FIRST group keeps 0.25, under which
+its runs finished; the guard changes nothing until it fires."""
+
 
 def _solid(elongation: float, **changes):
     return lambda base: {"elongation": elongation, "monomers": 1, "constriction": 0.0, **changes}
@@ -82,10 +89,11 @@ def campaign_runs(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> dict[str, Biax
     """Run name -> cell, in priority order: FIRST for every seed, then SECOND for seed 1, 2,
     ..., then THIRD likewise (a cut from the end never loses a seed of the first claims)."""
     runs = {}
-    for group in (FIRST, SECOND, THIRD):
+    for group, guard in ((FIRST, {}), (SECOND, {"max_overlap_fraction": LATER_GUARD}),
+                         (THIRD, {"max_overlap_fraction": LATER_GUARD})):
         for seed in seeds:
             for name, changes in group.items():
-                runs[run_name(name, seed)] = variant(base, seed=seed, **changes(base))
+                runs[run_name(name, seed)] = variant(base, seed=seed, **changes(base), **guard)
     return runs
 
 

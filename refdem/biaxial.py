@@ -37,7 +37,7 @@ from refdem.run_summary import write_summary
 from refdem import observables
 from refdem.runner import run_with_output
 from refdem.scene import (CHARACTERISTIC_LENGTHS, BodySpec, ContactLaw, Integration, Output, Scene,
-                          SceneError, _choice, _integer, _number)
+                          SceneError, _choice, _integer, _number, _overlap_fraction)
 from refdem.simulation import Simulation, SimulationError, preferred_engine
 from refdem.state import State
 
@@ -91,6 +91,11 @@ class BiaxialCell:
     tangential_damping : float
         Viscous damping of the Cundall–Strack spring (docs/model.md, contact law); 0 leaves
         the spring undamped.
+    max_overlap_fraction : float
+        The runaway-overlap guard of both phases (the scene option of the same name): the run
+        stops when an overlap exceeds this fraction of its smaller monomer. It changes nothing
+        until it fires. Wall contacts are the first to reach it, since they are half as stiff
+        as contacts between equal particles (l = 4 r against 2 r, docs/model.md#contact-law).
     """
 
     particles: int = paper_defaults.PARTICLES
@@ -117,6 +122,7 @@ class BiaxialCell:
     preparation: str = "servo"
     gear_values: int = 3
     tangential_damping: float = 0.0
+    max_overlap_fraction: float = 0.25
 
     def __post_init__(self):
         check_cell_values(asdict(self))
@@ -161,6 +167,7 @@ CELL_SCHEMA = {
     "preparation": lambda value, where: _choice(value, PREPARATIONS, where),
     "gear_values": lambda value, where: _choice(value, (3, 5), where),
     "tangential_damping": lambda value, where: _number(value, where, non_negative=True),
+    "max_overlap_fraction": _overlap_fraction,
 }
 """BiaxialCell field -> parser ``(value, where) -> value`` raising SceneError that names
 ``where`` (the scene's parsers: wrong types, NaN and inf, values out of range)."""
@@ -314,6 +321,7 @@ def cell_scene(cell: BiaxialCell, phase: str, particle_state=None, wall_state=No
         density=cell.density,
         wall_density=cell.wall_density,
         servo_mass_factor=cell.servo_mass_factor,
+        max_overlap_fraction=cell.max_overlap_fraction,
         source={"biaxial_cell": asdict(cell), "phase": phase},
     )
 

@@ -1,7 +1,10 @@
 """The contact force law between two convex monomers, as pure functions on arrays.
 
 Every function broadcasts: the vectorised engine calls it with arrays of shape (C,) (one entry
-per contact), the plain engine with scalars, so both engines evaluate the same law.
+per contact), the plain engine with scalars, and the compiled engine compiles the same source
+for scalars and calls it once per contact, so all engines evaluate the same law. The functions
+therefore use only arithmetic, numpy ufuncs and :func:`select` (the one function of this
+module that another one calls).
 
 Conventions (docs/model.md#contact-law, paper eqs. 1–3)
 -------------------------------------
@@ -23,6 +26,19 @@ as the overlap is wide (``|G| = L >= ~sqrt(A)``), while for a monomer inside the
 sum of a closed outline's edges, zero up to rounding."""
 
 
+def select(condition, if_true, if_false):
+    """``if_true`` where ``condition`` holds, else ``if_false`` (``np.where``; the compiled
+    engine gives it a scalar form, ``refdem.compiled.law``)."""
+    return np.where(condition, if_true, if_false)
+
+
+def vector_length(x, y):
+    """``sqrt(x² + y²)`` [m] of vectors given by components (C,): the lengths of lever arms
+    and chords (``np.hypot`` guards against overflow beyond 1e154, which lengths in a scene
+    never reach, at two to three times the cost)."""
+    return np.sqrt(x * x + y * y)
+
+
 def has_chord(gradient_x, gradient_y, area):
     """Whether the overlap has a chord (False when one monomer contains the other), (C,) bool.
 
@@ -36,7 +52,7 @@ def has_chord(gradient_x, gradient_y, area):
     area : array_like, shape (C,)
         Overlap area A [m²].
     """
-    return np.hypot(gradient_x, gradient_y) > CHORD_TOLERANCE * np.sqrt(area)
+    return np.sqrt(gradient_x * gradient_x + gradient_y * gradient_y) > CHORD_TOLERANCE * np.sqrt(area)
 
 
 def reduced_mass(mass_p, mass_q):
@@ -60,10 +76,8 @@ def characteristic_length(lever_p, lever_q, p_is_wall, q_is_wall):
     -------
     ndarray, shape (C,)
     """
-    lever_p = np.asarray(lever_p, dtype=np.float64)
-    lever_q = np.asarray(lever_q, dtype=np.float64)
     general = 4.0 * lever_p * lever_q / (lever_p + lever_q)
-    return np.where(p_is_wall, 4.0 * lever_q, np.where(q_is_wall, 4.0 * lever_p, general))
+    return select(p_is_wall, 4.0 * lever_q, select(q_is_wall, 4.0 * lever_p, general))
 
 
 def elastic_force(youngs_modulus, area, length):
@@ -71,7 +85,7 @@ def elastic_force(youngs_modulus, area, length):
     return youngs_modulus * area / length
 
 
-def exact_area_rate(area_gradient, area_rate_moment, relative_translation, relative_rotation):
+def exact_area_rate(gradient_x, gradient_y, area_rate_moment, translation_x, translation_y, relative_rotation):
     """Lag-free rate of change of the overlap area (docs/model.md#contact-law, ``area_rate = "exact"``).
 
     The relative rigid velocity field of Q with respect to P is
@@ -81,11 +95,11 @@ def exact_area_rate(area_gradient, area_rate_moment, relative_translation, relat
 
     Parameters
     ----------
-    area_gradient : array_like, shape (C, 2)
+    gradient_x, gradient_y : array_like, shape (C,)
         ``G = grad_{x_Q} A`` [m]; points from Q into P.
     area_rate_moment : array_like, shape (C,)
         ``K`` [m²].
-    relative_translation : array_like, shape (C, 2)
+    translation_x, translation_y : array_like, shape (C,)
         ``U = (V_Q - Omega_Q z × X_Q) - (V_P - Omega_P z × X_P)`` [m/s].
     relative_rotation : array_like, shape (C,)
         ``Omega = omega_Q - omega_P`` [1/s].
@@ -95,13 +109,7 @@ def exact_area_rate(area_gradient, area_rate_moment, relative_translation, relat
     ndarray, shape (C,)
         ``dA/dt`` [m²/s], positive while the overlap grows.
     """
-    gradient = np.asarray(area_gradient, dtype=np.float64)
-    translation = np.asarray(relative_translation, dtype=np.float64)
-    return (
-        gradient[..., 0] * translation[..., 0]
-        + gradient[..., 1] * translation[..., 1]
-        + np.asarray(area_rate_moment) * relative_rotation
-    )
+    return gradient_x * translation_x + gradient_y * translation_y + area_rate_moment * relative_rotation
 
 
 def backward_area_rate(area, previous_area, dt):
@@ -173,8 +181,8 @@ def friction_force(
         The updated spring and the tangential force on Q along ``t`` (opposite on P).
     """
     limit = friction_coefficient * normal
-    spring = np.clip(spring - tangential_stiffness * tangential_velocity * dt, -limit, limit)
+    spring = np.minimum(np.maximum(spring - tangential_stiffness * tangential_velocity * dt, -limit), limit)
     if tangential_damping == 0.0:
         return spring, spring
     viscous = tangential_damping * np.sqrt(tangential_stiffness * mass) * tangential_velocity
-    return spring, np.clip(spring - viscous, -limit, limit)
+    return spring, np.minimum(np.maximum(spring - viscous, -limit), limit)

@@ -104,8 +104,8 @@ def contact_forces(model, contacts: Contacts, state_arrays, world_centroid, spri
     else:
         reference_p, reference_q = world_centroid[contacts.first], world_centroid[contacts.second]
     length = law.characteristic_length(
-        np.hypot(*(point - reference_p).T),
-        np.hypot(*(point - reference_q).T),
+        law.vector_length(*(point - reference_p).T),
+        law.vector_length(*(point - reference_q).T),
         model.is_wall[body_p],
         model.is_wall[body_q],
     )
@@ -174,7 +174,9 @@ def exact_contact_area_rate(model, contacts, state_arrays, body_p, body_q, previ
         velocity[body_q] - rotation_q[:, None] * _perpendicular(position[body_q])
         - (velocity[body_p] - rotation_p[:, None] * _perpendicular(position[body_p]))
     )
-    return law.exact_area_rate(contacts.area_gradient, contacts.area_rate_moment, translation, rotation_q - rotation_p)
+    gradient = contacts.area_gradient
+    return law.exact_area_rate(gradient[:, 0], gradient[:, 1], contacts.area_rate_moment, translation[:, 0],
+                               translation[:, 1], rotation_q - rotation_p)
 
 
 def backward_contact_area_rate(model, contacts, state_arrays, body_p, body_q, previous_area):

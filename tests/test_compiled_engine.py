@@ -9,6 +9,8 @@ the same order, the same forces at the same state, the same trajectory.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -22,7 +24,7 @@ from refdem.packed_polygons import PackedPolygons
 from refdem.compiled.overlap import overlap_pairs
 from refdem.geometry import overlap, polygon_centroid
 from refdem.scene import Scene
-from refdem.simulation import Simulation
+from refdem.simulation import DEFAULT_ENGINE, Simulation
 
 
 def compiled_rows(polygons_p, polygons_q) -> np.ndarray:
@@ -122,25 +124,53 @@ def body_radius(simulation: Simulation) -> np.ndarray:
     return radius
 
 
+ROUNDING_TWIN_FACTOR = 10.0
+"""How far beyond the rounding twin's divergence the compiled engine may be (measured: at
+most 1.4 times it, on the 100-particle biaxial preparation over 2000 steps)."""
+
+
+def rounding_twin(scene: Scene) -> Simulation:
+    """The vectorised engine started one rounding unit away: every free body's position (in
+    the state and the Nordsieck vector) times 1 + 2⁻⁵²."""
+    twin = Simulation(scene)
+    state = twin.state
+    nordsieck = state.nordsieck.copy()
+    nordsieck[0, :, :2] *= 1.0 + 2.0**-52
+    position = state.position.copy()
+    position[twin.model.free] *= 1.0 + 2.0**-52
+    twin.state = replace(state, position=position, nordsieck=nordsieck)
+    return twin
+
+
+def trajectory_difference(simulation: Simulation, reference: Simulation, radius: np.ndarray) -> float:
+    """Largest displacement of a material point between two runs [m]: centres directly, the
+    orientation through the rim displacement |Δφ|·R of each body."""
+    return max(np.abs(simulation.state.position - reference.state.position).max(),
+               (np.abs(simulation.state.angle - reference.state.angle) * radius).max())
+
+
 def run_side_by_side(scene: Scene, steps: int, chunk: int, length_scale: float):
     """Run both engines; at every chunk compare trajectories and the forces both compute at
     the vectorised engine's state. Returns the contacts seen.
 
-    Every material point must agree to 1e-12 of ``length_scale``: the centres directly, the
-    orientation through the rim displacement |Δφ|·R of each body (R its largest vertex
-    distance).
+    The two overlap kernels differ by rounding, and a packing amplifies rounding
+    exponentially (about ×2 per 130 steps in the biaxial cell). So every material point must
+    agree to the larger of 1e-12 of ``length_scale`` and ``ROUNDING_TWIN_FACTOR`` times the
+    divergence of the :func:`rounding_twin`: the compiled engine may not be further from the
+    vectorised one than the vectorised one is from itself after a rounding error. A wrong
+    law shows within the first chunk, far above 1e-12 of the scale.
     """
-    reference, compiled = Simulation(scene), Simulation(scene, engine="compiled")
+    reference, compiled, twin = Simulation(scene), Simulation(scene, engine="compiled"), rounding_twin(scene)
     radius = body_radius(reference)
     contacts_seen = 0
     for _ in range(steps // chunk):
-        reference.run(steps=chunk)
-        compiled.run(steps=chunk)
+        for simulation in (reference, compiled, twin):
+            simulation.run(steps=chunk)
         assert compiled.state.contact_count == reference.state.contact_count
         if reference.state.memory is not None:
             np.testing.assert_array_equal(compiled.state.memory.keys, reference.state.memory.keys)
-        assert np.abs(compiled.state.position - reference.state.position).max() <= 1e-12 * length_scale
-        assert (np.abs(compiled.state.angle - reference.state.angle) * radius).max() <= 1e-12 * length_scale
+        allowed = max(1e-12 * length_scale, ROUNDING_TWIN_FACTOR * trajectory_difference(twin, reference, radius))
+        assert trajectory_difference(compiled, reference, radius) <= allowed
         contacts_seen += reference.state.contact_count
     saved = compiled.state
     assert_same_forces_at_the_same_state(reference, compiled)
@@ -150,6 +180,19 @@ def run_side_by_side(scene: Scene, steps: int, chunk: int, length_scale: float):
 
 def test_fifty_grain_pile_with_friction_agrees_over_1000_steps():
     assert run_side_by_side(Scene.from_dict(pile()), 1000, 50, BOX_WIDTH) > 20
+
+
+def test_the_trajectory_check_fails_for_a_modulus_wrong_by_one_part_in_a_billion(monkeypatch):
+    original = Simulation.__init__
+
+    def slightly_stiffer(self, scene, engine=DEFAULT_ENGINE):
+        original(self, scene, engine)
+        if engine == "compiled":
+            self._compiled.parameters[0] *= 1.0 + 1e-9
+
+    monkeypatch.setattr(Simulation, "__init__", slightly_stiffer)
+    with pytest.raises(AssertionError):
+        run_side_by_side(Scene.from_dict(pile()), 200, 50, BOX_WIDTH)
 
 
 @pytest.mark.parametrize("phase", ["preparation", "compression"])

@@ -107,8 +107,8 @@ def test_backward_area_rate_is_the_book_difference():
 
 
 def test_exact_area_rate_is_gradient_dot_translation_plus_moment_times_rotation():
-    rate = law.exact_area_rate(np.array([[0.0, -0.01]]), np.array([2e-5]), np.array([[1.0, -0.5]]), np.array([3.0]))
-    assert rate[0] == pytest.approx(0.005 + 6e-5, rel=1e-14)
+    rate = law.exact_area_rate(0.0, -0.01, 2e-5, 1.0, -0.5, 3.0)
+    assert rate == pytest.approx(0.005 + 6e-5, rel=1e-14)
 
 
 # ------------------------------------------------------------------ Cundall–Strack friction

@@ -33,6 +33,22 @@ LARGE_MONOMER_FACTOR = 4.0
 MAX_CELLS_PER_MONOMER = 4.0
 
 
+@njit(cache=True, inline="always")
+def box_of(x, y, count, monomer, lower, upper):
+    """Write the box of polygon ``monomer`` (row of x, y) into ``lower``, ``upper`` (M, 2)."""
+    low_x = high_x = x[monomer, 0]
+    low_y = high_y = y[monomer, 0]
+    for index in range(1, count[monomer]):
+        low_x = min(low_x, x[monomer, index])
+        high_x = max(high_x, x[monomer, index])
+        low_y = min(low_y, y[monomer, index])
+        high_y = max(high_y, y[monomer, index])
+    lower[monomer, 0] = low_x
+    lower[monomer, 1] = low_y
+    upper[monomer, 0] = high_x
+    upper[monomer, 1] = high_y
+
+
 @njit(cache=True)
 def bounding_boxes(x, y, count):
     """Boxes of polygons given as rows of x, y (M, n_max): ``(lower (M, 2), upper (M, 2))`` [m]."""
@@ -40,17 +56,7 @@ def bounding_boxes(x, y, count):
     lower = np.empty((monomers, 2))
     upper = np.empty((monomers, 2))
     for monomer in range(monomers):
-        low_x = high_x = x[monomer, 0]
-        low_y = high_y = y[monomer, 0]
-        for index in range(1, count[monomer]):
-            low_x = min(low_x, x[monomer, index])
-            high_x = max(high_x, x[monomer, index])
-            low_y = min(low_y, y[monomer, index])
-            high_y = max(high_y, y[monomer, index])
-        lower[monomer, 0] = low_x
-        lower[monomer, 1] = low_y
-        upper[monomer, 0] = high_x
-        upper[monomer, 1] = high_y
+        box_of(x, y, count, monomer, lower, upper)
     return lower, upper
 
 

@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from refdem.compiled import step as compiled_step
@@ -24,7 +25,7 @@ from refdem.integrate import pascal_matrix
 from refdem.state import State
 
 _SWITCH_NAMES = ("contacts", "normal_damping", "friction", "exact_area_rate", "chord_midpoint",
-                 "monomer_length", "memory", "gravity", "pressure_servo")
+                 "monomer_length", "memory", "gravity", "pressure_servo", "threaded")
 _machine_code = {"ready": False, "seconds": 0.0}
 discard_stale_machine_code()
 
@@ -64,8 +65,6 @@ def set_threads(count: int) -> None:
     The pairs are split into fixed chunks, so results do not depend on ``count``; a sweep
     running several simulations side by side gives each ``cores // workers``.
     """
-    import numba
-
     numba.set_num_threads(max(1, min(int(count), numba.config.NUMBA_NUM_THREADS)))
 
 
@@ -94,6 +93,7 @@ class CompiledEngine:
             "memory": terms.memory,
             "gravity": model.gravity is not None,
             "pressure_servo": model.servo is not None,
+            "threaded": False,
         }
         self.switches = np.array([switches[name] for name in _SWITCH_NAMES], dtype=np.bool_)
         gravity = model.gravity if model.gravity is not None else np.zeros(2)
@@ -129,6 +129,11 @@ class CompiledEngine:
         self._neighbour_list = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2)),
                                 np.zeros((0, 2)))
 
+    def _current_switches(self) -> np.ndarray:
+        """The switches, with "threaded" as ``numba.set_num_threads`` left it."""
+        self.switches[-1] = numba.get_num_threads() > 1
+        return self.switches
+
     def _memory_arrays(self, memory):
         if memory is None:
             return self._empty_memory
@@ -153,7 +158,7 @@ class CompiledEngine:
             compiled_step.evaluate, np.ascontiguousarray(position, dtype=np.float64), np.ascontiguousarray(angle, dtype=np.float64),
             np.ascontiguousarray(velocity, dtype=np.float64), np.ascontiguousarray(angular_velocity, dtype=np.float64),
             *self._memory_arrays(memory), self._neighbour_list, *self._geometry, mass, is_free, is_wall,
-            self.parameters, self.switches,
+            self.parameters, self._current_switches(),
         )
         if not self.switches[0]:
             return body_force, body_torque, None, None, None
@@ -190,7 +195,8 @@ class CompiledEngine:
         outputs = _timed_first_call(
             compiled_step.advance, state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
             *self._memory_arrays(state.memory), self._neighbour_list, state.servo_speed, *self._geometry,
-            self._monomer_offsets, *self._bodies, *self._gear, *self._servo, self.parameters, self.switches,
+            self._monomer_offsets, *self._bodies, *self._gear, *self._servo, self.parameters,
+            self._current_switches(),
         )
         (status, position, angle, velocity, angular_velocity, nordsieck, keys, spring, area, servo_speed,
          body_force, contact_count, body_contact_count, power, worst_ratio, worst_first, worst_second,

@@ -1,20 +1,33 @@
 """The contact law of :mod:`refdem.contact`, compiled, applied to the contacts of one step.
 
 The law exists once: the functions of :mod:`refdem.contact` are compiled here as they are
-written (they use only arithmetic and numpy ufuncs on arrays), and :func:`contact_forces`
-applies them in the order of :func:`refdem.forces.contact_forces` (``docs/model.md#contact-law``):
-characteristic length (paper eq. 1), elastic force (eq. 2), damping (eq. 3) with the
-non-attraction cutoff, Cundall–Strack friction, then the reduction onto bodies in contact
-order (P then Q of every contact), so that clusters add up exactly as in the other engines.
+written, for scalars (numba gives :func:`refdem.contact.select` the scalar form
+``if_true if condition else if_false``), and :func:`contact_forces` calls them once per
+contact, with the same operations in the same order as the vectorised engine's array calls
+in :func:`refdem.forces.contact_forces` (``docs/model.md#contact-law``): characteristic length
+(paper eq. 1), elastic force (eq. 2), damping (eq. 3) with the non-attraction cutoff,
+Cundall–Strack friction, then the reduction onto bodies in contact order (P then Q of every
+contact), so that clusters add up exactly as in the other engines.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from refdem import contact
 
+
+@overload(contact.select)
+def _scalar_select(condition, if_true, if_false):
+    """:func:`refdem.contact.select` for a scalar condition, in compiled code."""
+    if isinstance(condition, types.Boolean):
+        return lambda condition, if_true, if_false: if_true if condition else if_false
+    return None
+
+
+vector_length = njit(cache=True)(contact.vector_length)
 reduced_mass = njit(cache=True)(contact.reduced_mass)
 characteristic_length = njit(cache=True)(contact.characteristic_length)
 has_chord = njit(cache=True)(contact.has_chord)
@@ -61,49 +74,48 @@ def contact_forces(body_p, body_q, area, normal, gradient, rate_moment, point, r
     """
     youngs_modulus, damping, friction, stiffness, tangential_damping, dt, cap = parameters[:7]
     uses_damping, uses_friction, exact_rate = switches[0], switches[1], switches[2]
+    capped = not np.isnan(cap)
     contacts = len(area)
-    lever_p = np.hypot(point[:, 0] - reference_p[:, 0], point[:, 1] - reference_p[:, 1])
-    lever_q = np.hypot(point[:, 0] - reference_q[:, 0], point[:, 1] - reference_q[:, 1])
-    length = characteristic_length(lever_p, lever_q, is_wall[body_p], is_wall[body_q])
-    elastic = elastic_force(youngs_modulus, area, length)
-    pair_mass = reduced_mass(mass[body_p], mass[body_q])
-    if uses_damping:
-        if exact_rate:
-            translation = np.empty((contacts, 2))
-            for index in range(contacts):
-                p, q = body_p[index], body_q[index]
-                translation[index, 0] = (velocity[q, 0] + angular_velocity[q] * position[q, 1]
-                                         - (velocity[p, 0] + angular_velocity[p] * position[p, 1]))
-                translation[index, 1] = (velocity[q, 1] - angular_velocity[q] * position[q, 0]
-                                         - (velocity[p, 1] - angular_velocity[p] * position[p, 0]))
-            rate = exact_area_rate(gradient, rate_moment, translation,
-                                   angular_velocity[body_q] - angular_velocity[body_p])
-        else:
-            rate = backward_area_rate(area, previous_area, dt)
-        if np.isnan(cap):
-            dissipative = damping_force(damping, pair_mass, youngs_modulus, rate, length, elastic, None)
-        else:
-            dissipative = damping_force(damping, pair_mass, youngs_modulus, rate, length, elastic, cap)
-        total = normal_force(elastic, dissipative)
-    else:
-        total = normal_force(elastic, 0.0)
+    elastic = np.empty(contacts)
+    dissipation = np.zeros(contacts)
     tangential = np.zeros(contacts)
     new_spring = np.zeros(contacts)
-    if uses_friction:
-        tangential_velocity = np.empty(contacts)
-        for index in range(contacts):
-            p, q = body_p[index], body_q[index]
+    for index in range(contacts):
+        p, q = body_p[index], body_q[index]
+        lever_p = vector_length(point[index, 0] - reference_p[index, 0], point[index, 1] - reference_p[index, 1])
+        lever_q = vector_length(point[index, 0] - reference_q[index, 0], point[index, 1] - reference_q[index, 1])
+        length = characteristic_length(lever_p, lever_q, is_wall[p], is_wall[q])
+        contact_elastic = elastic_force(youngs_modulus, area[index], length)
+        pair_mass = reduced_mass(mass[p], mass[q])
+        if uses_damping:
+            if exact_rate:
+                translation_x = (velocity[q, 0] + angular_velocity[q] * position[q, 1]
+                                 - (velocity[p, 0] + angular_velocity[p] * position[p, 1]))
+                translation_y = (velocity[q, 1] - angular_velocity[q] * position[q, 0]
+                                 - (velocity[p, 1] - angular_velocity[p] * position[p, 0]))
+                rate = exact_area_rate(gradient[index, 0], gradient[index, 1], rate_moment[index], translation_x,
+                                       translation_y, angular_velocity[q] - angular_velocity[p])
+            else:
+                rate = backward_area_rate(area[index], previous_area[index], dt)
+            if capped:
+                dissipative = damping_force(damping, pair_mass, youngs_modulus, rate, length, contact_elastic, cap)
+            else:
+                dissipative = damping_force(damping, pair_mass, youngs_modulus, rate, length, contact_elastic, None)
+            total = normal_force(contact_elastic, dissipative)
+        else:
+            total = normal_force(contact_elastic, 0.0)
+        elastic[index] = contact_elastic
+        dissipation[index] = total - contact_elastic
+        if uses_friction:
             difference_x = (velocity[q, 0] - angular_velocity[q] * (point[index, 1] - position[q, 1])
                             - (velocity[p, 0] - angular_velocity[p] * (point[index, 1] - position[p, 1])))
             difference_y = (velocity[q, 1] + angular_velocity[q] * (point[index, 0] - position[q, 0])
                             - (velocity[p, 1] + angular_velocity[p] * (point[index, 0] - position[p, 0])))
-            tangential_velocity[index] = -normal[index, 1] * difference_x + normal[index, 0] * difference_y
-        new_spring, tangential = friction_force(spring, tangential_velocity, total, friction, stiffness, dt,
-                                                tangential_damping, pair_mass)
-    for index in range(contacts):
-        p, q = body_p[index], body_q[index]
-        force_x = total[index] * normal[index, 0] - tangential[index] * normal[index, 1]
-        force_y = total[index] * normal[index, 1] + tangential[index] * normal[index, 0]
+            tangential_velocity = -normal[index, 1] * difference_x + normal[index, 0] * difference_y
+            new_spring[index], tangential[index] = friction_force(
+                spring[index], tangential_velocity, total, friction, stiffness, dt, tangential_damping, pair_mass)
+        force_x = total * normal[index, 0] - tangential[index] * normal[index, 1]
+        force_y = total * normal[index, 1] + tangential[index] * normal[index, 0]
         torque_q = (point[index, 0] - position[q, 0]) * force_y - (point[index, 1] - position[q, 1]) * force_x
         torque_p = -((point[index, 0] - position[p, 0]) * force_y - (point[index, 1] - position[p, 1]) * force_x)
         body_force[p, 0] += -force_x
@@ -112,4 +124,4 @@ def contact_forces(body_p, body_q, area, normal, gradient, rate_moment, point, r
         body_force[q, 0] += force_x
         body_force[q, 1] += force_y
         body_torque[q] += torque_q
-    return elastic, total - elastic, tangential, new_spring
+    return elastic, dissipation, tangential, new_spring

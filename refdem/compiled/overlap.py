@@ -684,6 +684,26 @@ def overlap_pairs(x, y, count, first, second, need_midpoint):
     return results
 
 
+@njit(cache=True, inline="always")
+def disc_of(x, y, count, monomer, centre, radius):
+    """Write the disc of polygon ``monomer`` (row of x, y) into ``centre`` (M, 2), ``radius`` (M,)."""
+    centre_x = 0.0
+    centre_y = 0.0
+    for index in range(count[monomer]):
+        centre_x += x[monomer, index]
+        centre_y += y[monomer, index]
+    centre_x /= count[monomer]
+    centre_y /= count[monomer]
+    largest = 0.0
+    for index in range(count[monomer]):
+        offset_x = x[monomer, index] - centre_x
+        offset_y = y[monomer, index] - centre_y
+        largest = max(largest, offset_x * offset_x + offset_y * offset_y)
+    centre[monomer, 0] = centre_x
+    centre[monomer, 1] = centre_y
+    radius[monomer] = math.sqrt(largest)
+
+
 @njit(cache=True)
 def bounding_discs(x, y, count):
     """Discs that contain the polygons (rows of x, y): vertex means (M, 2) and radii (M,) [m].
@@ -692,18 +712,8 @@ def bounding_discs(x, y, count):
     squared distance (a disc used with the relative margin of :func:`pair_overlap`).
     """
     monomers = len(count)
-    centre = np.zeros((monomers, 2))
-    radius = np.zeros(monomers)
+    centre = np.empty((monomers, 2))
+    radius = np.empty(monomers)
     for monomer in range(monomers):
-        for index in range(count[monomer]):
-            centre[monomer, 0] += x[monomer, index]
-            centre[monomer, 1] += y[monomer, index]
-        centre[monomer, 0] /= count[monomer]
-        centre[monomer, 1] /= count[monomer]
-        largest = 0.0
-        for index in range(count[monomer]):
-            offset_x = x[monomer, index] - centre[monomer, 0]
-            offset_y = y[monomer, index] - centre[monomer, 1]
-            largest = max(largest, offset_x * offset_x + offset_y * offset_y)
-        radius[monomer] = math.sqrt(largest)
+        disc_of(x, y, count, monomer, centre, radius)
     return centre, radius

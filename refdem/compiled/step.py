@@ -8,7 +8,8 @@ so the rest of the program sees the same :class:`~refdem.state.State` whatever e
 
 Switches (``switches``, bool array): 0 contact effects listed, 1 ``normal_damping``,
 2 ``friction``, 3 exact area rate, 4 chord-midpoint force point, 5 monomer characteristic
-length, 6 contact memory kept, 7 gravity, 8 pressure servo. A term whose switch is off is
+length, 6 contact memory kept, 7 gravity, 8 pressure servo, 9 more than one thread (set
+before every call, :func:`refdem.compiled.engine.set_threads`). A term whose switch is off is
 never evaluated.
 
 Parameters (``parameters``, float array): 0 Y [N/m], 1 gamma, 2 mu, 3 k_t [N/m], 4 eta_t,
@@ -22,23 +23,29 @@ import numpy as np
 from numba import njit, prange
 
 from refdem.compiled import law
-from refdem.compiled.broad_phase import bounding_boxes, listed_candidate_pairs
-from refdem.compiled.overlap import RESULT_FIELDS, bounding_discs, pair_overlap, work_buffer
+from refdem.compiled.broad_phase import box_of, listed_candidate_pairs
+from refdem.compiled.overlap import RESULT_FIELDS, disc_of, pair_overlap, work_buffer
 
 #: ``advance`` status codes.
 STATUS_OK, STATUS_NOT_FINITE, STATUS_RUNAWAY_OVERLAP = 0, 1, 2
 
 
 @njit(cache=True)
-def world_vertices(frame_x, frame_y, monomer_body, position, angle):
-    """World vertices ``X_b + R(phi_b) v`` of all monomers, each (M, n_max) [m].
+def world_geometry(frame_x, frame_y, vertex_count, monomer_body, position, angle):
+    """World vertices ``X_b + R(phi_b) v`` of all monomers, each (M, n_max) [m], with their
+    bounding boxes (lower, upper (M, 2)) and discs (centre (M, 2), radius (M,)).
 
     ``frame_x``, ``frame_y`` (M, n_max) are the body-frame vertices, one monomer per row, so
-    that the overlap kernel reads each polygon from contiguous memory.
+    that the overlap kernel reads each polygon from contiguous memory; boxes and discs are
+    taken while a monomer's vertices are at hand.
     """
     monomers, rows = frame_x.shape
     x = np.empty((monomers, rows))
     y = np.empty((monomers, rows))
+    lower = np.empty((monomers, 2))
+    upper = np.empty((monomers, 2))
+    centre = np.empty((monomers, 2))
+    radius = np.empty(monomers)
     for monomer in range(monomers):
         body = monomer_body[monomer]
         cosine = np.cos(angle[body])
@@ -46,30 +53,60 @@ def world_vertices(frame_x, frame_y, monomer_body, position, angle):
         for row in range(rows):
             x[monomer, row] = position[body, 0] + cosine * frame_x[monomer, row] - sine * frame_y[monomer, row]
             y[monomer, row] = position[body, 1] + sine * frame_x[monomer, row] + cosine * frame_y[monomer, row]
-    return x, y
+        box_of(x, y, vertex_count, monomer, lower, upper)
+        disc_of(x, y, vertex_count, monomer, centre, radius)
+    return x, y, lower, upper, centre, radius
+
+
+OVERLAP_CHUNK = 256
+"""Candidate pairs per chunk of :func:`overlap_candidates` (one work buffer each)."""
+
+PARALLEL_MINIMUM_CHUNKS = 4
+"""Fewer chunks than this run on the calling thread: waking a sleeping thread costs tens of
+microseconds, more than a few hundred pairs take on one."""
+
+
+@njit(cache=True, inline="always")
+def _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
+                   start, stop):
+    """Overlaps of candidate pairs ``start`` to ``stop - 1``, with one work buffer."""
+    work = work_buffer(x.shape[1])
+    for pair in range(start, stop):
+        p = first[pair]
+        q = second[pair]
+        touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p, 0],
+                                      centre[p, 1], radius[p], need_midpoint, work, rows, pair)
 
 
 @njit(cache=True, parallel=True)
-def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows,
-                       touching):
-    """Overlaps of all candidate pairs, written to ``rows`` (K, RESULT_FIELDS) and ``touching`` (K,).
+def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching):
+    """:func:`overlap_candidates` on the threads: fixed chunks of ``OVERLAP_CHUNK`` pairs.
 
-    The pairs are independent: they are split into fixed chunks that the threads share
-    (``numba.set_num_threads``), each chunk with its own work buffer, so that the results do
-    not depend on the number of threads. This is the step's one parallel region: the
-    caller allocates the outputs and the bounding discs (``centre`` (M, 2), ``radius`` (M,)),
-    since every array operation in a parallel function would be a region of its own, and
-    waking sleeping threads costs tens of microseconds per region.
+    This is the step's one parallel region: the caller allocates the outputs and the bounding
+    discs, since every array operation in a parallel function would be a region of its own.
     """
     pairs = len(first)
-    chunk = 256
-    for block in prange((pairs + chunk - 1) // chunk):
-        work = work_buffer(x.shape[1])
-        for pair in range(block * chunk, min(pairs, (block + 1) * chunk)):
-            p = first[pair]
-            q = second[pair]
-            touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p, 0],
-                                          centre[p, 1], radius[p], need_midpoint, work, rows, pair)
+    for block in prange((pairs + OVERLAP_CHUNK - 1) // OVERLAP_CHUNK):
+        _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
+                       block * OVERLAP_CHUNK, min(pairs, (block + 1) * OVERLAP_CHUNK))
+
+
+@njit(cache=True)
+def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows,
+                       touching, threaded):
+    """Overlaps of all candidate pairs, written to ``rows`` (K, RESULT_FIELDS) and ``touching`` (K,).
+
+    The pairs are independent and each is computed alone, so the results do not depend on how
+    the pairs are shared: with ``threaded`` and from ``PARALLEL_MINIMUM_CHUNKS`` chunks on, the
+    threads (``numba.set_num_threads``) share them; otherwise they run on the calling thread.
+    ``centre`` (M, 2) and ``radius`` (M,) are the bounding discs of the monomers.
+    """
+    pairs = len(first)
+    if threaded and pairs >= PARALLEL_MINIMUM_CHUNKS * OVERLAP_CHUNK:
+        _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching)
+    else:
+        _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
+                       0, pairs)
 
 
 @njit(cache=True)
@@ -107,16 +144,14 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
         return (body_force, body_torque, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
                 np.zeros((0, RESULT_FIELDS)), np.zeros((0, 2)), empty, empty, empty, empty, 0.0, -1, neighbour_list)
     need_midpoint = switches[4]
-    x, y = world_vertices(frame_x, frame_y, monomer_body, position, angle)
-    lower, upper = bounding_boxes(x, y, vertex_count)
+    x, y, lower, upper, centre, radius = world_geometry(frame_x, frame_y, vertex_count, monomer_body, position, angle)
     candidate_first, candidate_second, list_first, list_second, list_lower, list_upper = listed_candidate_pairs(
         lower, upper, monomer_body, is_free, neighbour_list[0], neighbour_list[1], neighbour_list[2],
         neighbour_list[3])
-    centre, radius = bounding_discs(x, y, vertex_count)
     rows = np.empty((len(candidate_first), RESULT_FIELDS))
     touching = np.empty(len(candidate_first), dtype=np.bool_)
     overlap_candidates(x, y, lower, upper, vertex_count, candidate_first, candidate_second, need_midpoint, centre,
-                       radius, rows, touching)
+                       radius, rows, touching, switches[9])
     chosen = np.flatnonzero(touching)
     contacts = len(chosen)
     first = candidate_first[chosen]

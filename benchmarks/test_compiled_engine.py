@@ -53,8 +53,18 @@ def test_compiled_and_vectorized_step_at_1400(benchmark):
     print(f"\nN = 1400, {contacts} contacts, {numba.get_num_threads()} thread(s): compiled "
           f"{milliseconds['compiled']:.2f} ms/step, vectorized {milliseconds['vectorized']:.2f} ms/step, "
           f"vectorized/compiled {ratio:.1f} (wall clock)")
+    # a run steps without pauses: blocks of consecutive steps, alternated in the same way
+    steps = {"compiled": 20, "vectorized": 3}
+    blocks = gates.alternated_seconds(
+        {engine: (lambda simulation=simulation, count=steps[engine]: simulation.run(steps=count))
+         for engine, simulation in simulations.items()}, rounds=7, clock=time.perf_counter)
+    sustained = {engine: 1e3 * statistics.median(blocks[engine]) / steps[engine] for engine in simulations}
+    print(f"in blocks of consecutive steps: compiled {sustained['compiled']:.2f} ms/step, vectorized "
+          f"{sustained['vectorized']:.2f} ms/step, vectorized/compiled "
+          f"{gates.paired_ratio(blocks, 'vectorized', 'compiled') * steps['compiled'] / steps['vectorized']:.1f}")
     benchmark.extra_info.update({f"{engine}_ms_per_step": value for engine, value in milliseconds.items()})
     benchmark.extra_info["vectorized_to_compiled"] = ratio
+    benchmark.extra_info.update({f"{engine}_ms_per_step_in_blocks": value for engine, value in sustained.items()})
     benchmark.pedantic(simulations["compiled"].step, rounds=20)
 
 

@@ -239,6 +239,32 @@ def test_runs_are_bit_identical_run_to_run():
     np.testing.assert_array_equal(first.state.memory.spring, second.state.memory.spring)
 
 
+def test_threaded_and_serial_overlaps_are_bit_identical():
+    import numba
+
+    from refdem.compiled.broad_phase import bounding_boxes
+    from refdem.compiled.overlap import RESULT_FIELDS, bounding_discs
+    from refdem.compiled.step import OVERLAP_CHUNK, PARALLEL_MINIMUM_CHUNKS, overlap_candidates
+
+    generator = np.random.default_rng(7)
+    polygons = [random_convex_polygon(generator, 12, 0.01, generator.uniform(0.0, 0.05, 2)) for _ in range(90)]
+    packed = PackedPolygons.from_polygons(polygons)
+    x, y = np.ascontiguousarray(packed.x.T), np.ascontiguousarray(packed.y.T)
+    first, second = (np.ascontiguousarray(index, dtype=np.int64) for index in np.triu_indices(len(polygons), 1))
+    assert len(first) >= PARALLEL_MINIMUM_CHUNKS * OVERLAP_CHUNK  # the threaded path runs
+    lower, upper = bounding_boxes(x, y, packed.count)
+    centre, radius = bounding_discs(x, y, packed.count)
+    results = []
+    for threaded in (True, False):
+        rows, touching = np.empty((len(first), RESULT_FIELDS)), np.empty(len(first), dtype=np.bool_)
+        overlap_candidates(x, y, lower, upper, packed.count, first, second, True, centre, radius, rows, touching,
+                           threaded and numba.get_num_threads() > 1)
+        results.append((rows, touching))
+    assert results[0][1].sum() > 100
+    np.testing.assert_array_equal(results[0][1], results[1][1])
+    np.testing.assert_array_equal(results[0][0], results[1][0])
+
+
 def test_results_do_not_depend_on_the_number_of_threads():
     import numba
 

@@ -37,7 +37,7 @@ POSITIVE_KEYS = {
     "youngs_modulus", "density", "wall_density", "dt", "dt_fraction", "every", "rectangle", "dodecagon",
     "regular_polygon", "count", "columns", "spacing", "elongation", "base_radius", "particles", "monomers",
     "lid_speed", "side_pressure", "max_strain", "output_every", "settle_speed", "max_settle_time",
-    "servo_mass_factor", "tangential_stiffness", "damping_cap",
+    "servo_mass_factor", "tangential_stiffness", "damping_cap", "max_overlap_fraction",
 }
 """Keys whose values must be positive: zero and negative values are refused."""
 NON_NEGATIVE_KEYS = {

@@ -133,6 +133,19 @@ def test_a_committed_run_without_its_binary_states_is_not_rerun(tmp_path):
     assert not is_finished(BiaxialCell(**{**TINY, "max_strain": 0.006}), folder)  # another cell's summary
 
 
+def test_a_summary_without_a_later_field_belongs_to_the_cell_with_its_default(tmp_path):
+    import json
+
+    cell = BiaxialCell(**TINY)
+    folder = run_variants([cell], tmp_path, workers=1)[cell.label]
+    summary_path = folder / "summary.json"
+    summary = json.loads(summary_path.read_text())
+    del summary["cell"]["max_overlap_fraction"]  # a summary written before the field existed
+    summary_path.write_text(json.dumps(summary))
+    assert is_finished(cell, folder)
+    assert not is_finished(BiaxialCell(**{**TINY, "max_overlap_fraction": 0.5}), folder)
+
+
 def test_a_run_that_fails_is_said_at_once_and_the_others_still_run(tmp_path, capsys):
     bad, good = tiny_cells()
     preparation = run_dir(tmp_path, bad) / "preparation"

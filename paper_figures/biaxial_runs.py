@@ -28,7 +28,7 @@ from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.metrics import align_on_linear_regime
 from refdem.run_summary import read_summary
-from refdem.runner import load_checkpoint
+from refdem.runner import RunInterrupted, load_checkpoint, termination_as_interrupt
 from refdem.simulation import Simulation, SimulationError, preferred_engine
 
 QUICK_FIGURE_CELL = replace(
@@ -199,14 +199,43 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("forkserver")) as pool:
             futures = {pool.submit(run_one, cell, folders[name], engine, threads, cell.label in animate): name
                        for name, cell in pending}
-            for future in as_completed(futures):
-                try:
-                    future.result()
-                except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
-                    failed(futures[future], error)
+            try:
+                with termination_as_interrupt():
+                    for future in as_completed(futures):
+                        try:
+                            future.result()
+                        except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
+                            failed(futures[future], error)
+            except KeyboardInterrupt:
+                _stop_workers(pool, futures)
+                raise RunInterrupted("sweep interrupted: every running run wrote its checkpoint; run the same "
+                                     "command again to resume") from None
     if failures:
         raise RunsStopped("; ".join(failures))
     return folders
+
+
+WORKER_STOP_SECONDS = 10.0
+"""How long a stopped worker has to write its checkpoint before it is told again."""
+
+
+def _stop_workers(pool: ProcessPoolExecutor, futures) -> None:
+    """End a sweep's local runs: the queued ones are cancelled, and every worker gets SIGTERM,
+    on which its run writes a checkpoint and ends (:func:`refdem.runner.run_with_output`).
+
+    The workers are children of the forkserver, not of this process, so without this they
+    would outlive it and go on with the runs already queued for them.
+    """
+    for future in futures:
+        future.cancel()
+    workers = list(pool._processes.values())  # the executor's own handles on its workers
+    while any(worker.is_alive() for worker in workers):
+        # again until all have ended: a worker whose run ended may have taken a queued one
+        for worker in workers:
+            if worker.is_alive():
+                worker.terminate()
+        for worker in workers:
+            worker.join(timeout=WORKER_STOP_SECONDS)
 
 
 def _run_on_dask(pending, folders, scheduler: str, engine: str, animate) -> None:

@@ -20,6 +20,7 @@ import signal
 import sys
 import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -37,6 +38,25 @@ CHECKPOINT = "checkpoint.npz"
 
 class RunInterrupted(RuntimeError):
     """Raised after a checkpoint was written because the run was interrupted."""
+
+
+@contextmanager
+def termination_as_interrupt():
+    """Within the block, SIGTERM (``kill``, a job scheduler's stop) raises KeyboardInterrupt in
+    the main thread, as Ctrl-C does, so that it ends the work the same way; in other threads,
+    where signals cannot be handled, nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminate(signum, frame):
+        raise KeyboardInterrupt
+
+    previous_handler = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous_handler)
 
 
 @dataclass(frozen=True)
@@ -200,48 +220,38 @@ def run_with_output(
                             describe=(lambda: describe(simulation)) if describe else None)
     started = time.perf_counter()
     first_step = simulation.state.step
-    previous_handler = signal.getsignal(signal.SIGTERM)
-
-    def terminate(signum, frame):
-        raise KeyboardInterrupt
-
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    if in_main_thread:
-        signal.signal(signal.SIGTERM, terminate)
-    try:
-        while simulation.state.step < steps:
-            last_good = simulation.state
-            try:
-                simulation.step()
-            except SimulationError:
-                diagnostic = out_dir / "diagnostic.npz"
-                simulation.state = last_good
-                save_checkpoint(diagnostic, simulation, rows)
-                write_csv(out_dir / "timeseries.csv", rows)
-                raise
-            step = simulation.state.step
-            if step % every == 0 or step == steps:
-                rows.append(make_row())
-                write_csv(out_dir / "timeseries.csv", rows)
-                if on_output is not None:
-                    on_output(simulation, rows)
-                if stop_when is not None and stop_when(simulation):
-                    break
-            if step % checkpoint_every == 0:
-                save_checkpoint(checkpoint_path, simulation, rows)
+    with termination_as_interrupt():
+        try:
+            while simulation.state.step < steps:
+                last_good = simulation.state
+                try:
+                    simulation.step()
+                except SimulationError:
+                    diagnostic = out_dir / "diagnostic.npz"
+                    simulation.state = last_good
+                    save_checkpoint(diagnostic, simulation, rows)
+                    write_csv(out_dir / "timeseries.csv", rows)
+                    raise
+                step = simulation.state.step
+                if step % every == 0 or step == steps:
+                    rows.append(make_row())
+                    write_csv(out_dir / "timeseries.csv", rows)
+                    if on_output is not None:
+                        on_output(simulation, rows)
+                    if stop_when is not None and stop_when(simulation):
+                        break
+                if step % checkpoint_every == 0:
+                    save_checkpoint(checkpoint_path, simulation, rows)
+                if reporter is not None:
+                    reporter.update(step)
+        except KeyboardInterrupt:
+            save_checkpoint(checkpoint_path, simulation, rows)
             if reporter is not None:
-                reporter.update(step)
-    except KeyboardInterrupt:
-        save_checkpoint(checkpoint_path, simulation, rows)
-        if reporter is not None:
-            reporter.close()
-        raise RunInterrupted(
-            f"interrupted at step {simulation.state.step}; checkpoint written to {checkpoint_path} "
-            "(continue with --resume)"
-        ) from None
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous_handler)
+                reporter.close()
+            raise RunInterrupted(
+                f"interrupted at step {simulation.state.step}; checkpoint written to {checkpoint_path} "
+                "(continue with --resume)"
+            ) from None
     if reporter is not None:
         reporter.update(simulation.state.step, force=True)
         reporter.close()

@@ -146,6 +146,34 @@ def test_a_summary_without_a_later_field_belongs_to_the_cell_with_its_default(tm
     assert not is_finished(BiaxialCell(**{**TINY, "max_overlap_fraction": 0.5}), folder)
 
 
+def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path):
+    import os
+    import signal
+    import threading
+    import time
+
+    from refdem.runner import RunInterrupted
+
+    cells = [BiaxialCell(**{**TINY, "max_strain": 0.05, "seed": seed}) for seed in (1, 2, 3)]
+
+    def terminate_once_a_run_writes():
+        # the sweep handles SIGTERM from the moment its workers run; its first CSV shows that
+        while not list(tmp_path.glob("runs/*/preparation/timeseries.csv")):
+            time.sleep(0.05)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=terminate_once_a_run_writes, daemon=True).start()
+    with pytest.raises(RunInterrupted, match="run the same command again"):
+        run_variants(cells, tmp_path, workers=2)
+    files = {path: path.stat().st_mtime_ns for path in tmp_path.rglob("*") if path.is_file()}
+    time.sleep(2.0)
+    assert {path: path.stat().st_mtime_ns for path in tmp_path.rglob("*") if path.is_file()} == files  # no worker left
+    assert list(tmp_path.glob("runs/*/*/checkpoint.npz"))
+    assert not all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
+    run_variants(cells, tmp_path, workers=2)
+    assert all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
+
+
 def test_a_run_that_fails_is_said_at_once_and_the_others_still_run(tmp_path, capsys):
     bad, good = tiny_cells()
     preparation = run_dir(tmp_path, bad) / "preparation"

@@ -215,6 +215,7 @@ def _command_figures(arguments) -> int:
 
 def _command_sweep(arguments) -> int:
     from refdem.paper_figures.biaxial_runs import RunsStopped, run_variants
+    from refdem.runner import RunInterrupted
 
     _refuse_workers_with_scheduler(arguments)
     sweep = read_sweep(arguments.sweep)
@@ -230,6 +231,9 @@ def _command_sweep(arguments) -> int:
     except RunsStopped as stopped:
         print(f"[refdem] runs stopped: {stopped}", file=sys.stderr)
         status = 3
+    except RunInterrupted as interrupted:
+        print(f"[refdem] {interrupted}", file=sys.stderr)
+        return 130
     for path in write_sweep_report(sweep, out_dir, f"Sweep {Path(arguments.sweep).name}"):
         print(path)
     print(f"[refdem] sweep of {len(sweep.runs)} run(s) done in {time.perf_counter() - started:.0f} s", file=sys.stderr)

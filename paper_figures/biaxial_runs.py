@@ -159,6 +159,9 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         After every run has ended, when some of them stopped or failed (a resume refused, a
         simulation error): naming each. Each is also said on stderr when it happens, and the
         other runs go on.
+    refdem.runner.RunInterrupted
+        On Ctrl-C or SIGTERM, once every local worker has written its run's checkpoint and
+        ended (:func:`_stop_workers`).
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")

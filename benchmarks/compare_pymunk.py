@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np  # noqa: E402
 
+import gates  # noqa: E402
 from test_engine_step import check_packing, packed_scene  # noqa: E402
 from refdem.simulation import Simulation  # noqa: E402
 
@@ -73,17 +74,17 @@ def main(particle_count: int = 1400) -> None:
     space = pymunk_space(simulations["vectorized"])
     dt = simulations["vectorized"].dt
     space.step(dt)
-    samples = {"pymunk": [], "compiled": [], "vectorized": []}
-    workloads = {"pymunk": lambda: space.step(dt), "compiled": simulations["compiled"].step,
-                 "vectorized": simulations["vectorized"].step}
     steps = {"pymunk": STEPS_PER_ROUND, "compiled": STEPS_PER_ROUND, "vectorized": 3}
-    for _ in range(ROUNDS):
-        for name, workload in workloads.items():
-            workload()
-            started = time.perf_counter()
-            for _ in range(steps[name]):
-                workload()
-            samples[name].append((time.perf_counter() - started) / steps[name])
+
+    def pymunk_steps():
+        for _ in range(steps["pymunk"]):
+            space.step(dt)
+
+    workloads = {"pymunk": pymunk_steps,
+                 "compiled": lambda: simulations["compiled"].run(steps=steps["compiled"]),
+                 "vectorized": lambda: simulations["vectorized"].run(steps=steps["vectorized"])}
+    blocks = gates.alternated_seconds(workloads, ROUNDS, clock=time.perf_counter)
+    samples = {name: [seconds / steps[name] for seconds in values] for name, values in blocks.items()}
     pymunk_contacts = len(_arbiters(space))
     refdem_contacts = check_packing(simulations["compiled"])
     print(f"N = {particle_count}, pymunk {pymunk.version}: "

@@ -3,8 +3,9 @@
 Every function broadcasts: the vectorised engine calls it with arrays of shape (C,) (one entry
 per contact), the plain engine with scalars, and the compiled engine compiles the same source
 for scalars and calls it once per contact, so all engines evaluate the same law. The functions
-therefore use only arithmetic, numpy ufuncs and :func:`select` (the one function of this
-module that another one calls).
+therefore use only arithmetic, numpy ufuncs and the two helpers :func:`select` and
+:func:`vector_length`, the functions of this module that others call (compiled code knows
+them through ``refdem.compiled.law``).
 
 Conventions (docs/model.md#contact-law, paper eqs. 1–3)
 -------------------------------------
@@ -52,7 +53,7 @@ def has_chord(gradient_x, gradient_y, area):
     area : array_like, shape (C,)
         Overlap area A [m²].
     """
-    return np.sqrt(gradient_x * gradient_x + gradient_y * gradient_y) > CHORD_TOLERANCE * np.sqrt(area)
+    return vector_length(gradient_x, gradient_y) > CHORD_TOLERANCE * np.sqrt(area)
 
 
 def reduced_mass(mass_p, mass_q):

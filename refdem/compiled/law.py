@@ -28,6 +28,14 @@ def _scalar_select(condition, if_true, if_false):
 
 
 vector_length = njit(cache=True)(contact.vector_length)
+
+
+@overload(contact.vector_length)
+def _compiled_vector_length(x, y):
+    """:func:`refdem.contact.vector_length` where another function of :mod:`refdem.contact` calls it."""
+    return contact.vector_length
+
+
 reduced_mass = njit(cache=True)(contact.reduced_mass)
 characteristic_length = njit(cache=True)(contact.characteristic_length)
 has_chord = njit(cache=True)(contact.has_chord)

@@ -4,6 +4,10 @@ Written by :func:`refdem.biaxial.run_cell` when the compression has finished, ne
 ``preparation/`` and ``compression/``. Keys:
 
 - ``label``, ``cell`` (every :class:`refdem.biaxial.BiaxialCell` field), ``engine``;
+- ``machine_code``: with the compiled engine, the SHA-256 of the sources its machine code is
+  made from (:func:`refdem.compiled.machine_code.sources_digest`): a checkout with the same
+  digest repeats the run bit for bit, one with another digest only to rounding, then
+  statistically; null for the other engines;
 - ``preparation``: ``settled``, ``steps``, ``time`` [s], ``packing_fraction`` (particle area /
   cell area), ``coordination`` (particle contacts per particle), ``wall_seconds`` and
   ``cpu_seconds`` of the call that finished it;
@@ -42,6 +46,15 @@ def expected_sigma3_offset(servo_mass: float, dt: float, outward_speed: float, h
     return servo_mass * outward_speed / (dt * height)
 
 
+def machine_code_digest(engine: str) -> str | None:
+    """The compiled engine's sources digest for ``engine == "compiled"``, else None."""
+    if engine != "compiled":
+        return None
+    from refdem.compiled.machine_code import sources_digest
+
+    return sources_digest()
+
+
 def summary(cell, out_dir: str | Path, prepared: dict, solid_area: float, prepared_size: tuple[float, float],
             engine: str, compression_seconds: tuple[float, float], stopped: str | None = None) -> dict:
     """The summary of the finished run in ``out_dir`` (see the module docstring).
@@ -73,6 +86,7 @@ def summary(cell, out_dir: str | Path, prepared: dict, solid_area: float, prepar
         "label": cell.label,
         "cell": asdict(cell),
         "engine": engine,
+        "machine_code": machine_code_digest(engine),
         "preparation": {
             "settled": bool(prepared["settled"]),
             "steps": int(prepared["state_step"]),

@@ -179,6 +179,12 @@ def test_the_run_summary_reports_the_side_stress_and_every_measure(tmp_path):
         areas / (preparation["width"][-1] * preparation["height"][-1]), rel=1e-9)
     assert summary["preparation"]["coordination"] == pytest.approx(preparation["coordination"][-1], rel=1e-12)
     assert summary["compression"]["steps"] == compression["step"][-1]
+    if summary["engine"] == "compiled":
+        from refdem.compiled.machine_code import sources_digest
+
+        assert summary["machine_code"] == sources_digest()
+    else:
+        assert summary["machine_code"] is None
 
 
 def test_a_compression_that_stops_leaves_a_summary_of_what_it_reached(tmp_path, monkeypatch):

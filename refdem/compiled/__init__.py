@@ -14,3 +14,9 @@ import os
 # which burns a core that other runs of a sweep, or other jobs, need). Set before numba
 # starts its threads; a value the user set is kept.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+# before any compiled function loads its cache: a script that imports the overlap or the step
+# directly must not run machine code made from older sources
+from refdem.compiled.machine_code import discard_stale_machine_code  # noqa: E402
+
+discard_stale_machine_code()

@@ -17,7 +17,6 @@ import numba
 import numpy as np
 
 from refdem.compiled import step as compiled_step
-from refdem.compiled.machine_code import discard_stale_machine_code
 from refdem.contact_memory import ContactMemory
 from refdem.detection import Contacts
 from refdem.forces import ContactResult
@@ -27,7 +26,6 @@ from refdem.state import State
 _SWITCH_NAMES = ("contacts", "normal_damping", "friction", "exact_area_rate", "chord_midpoint",
                  "monomer_length", "memory", "gravity", "pressure_servo", "threaded")
 _machine_code = {"ready": False, "seconds": 0.0}
-discard_stale_machine_code()
 
 
 def _machine_code_cached() -> bool:

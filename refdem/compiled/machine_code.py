@@ -5,7 +5,8 @@ numba's cache (``cache=True``) checks only the file of the function it compiled.
 other files, and compile-time constants of :mod:`refdem.geometry`; a change there alone
 would leave the step's cached machine code stale, silently running the old law. So the
 digest of every source the machine code is made from is kept next to the cache, and when it
-differs, every cached function of the engine is compiled again.
+differs, every cached function of the engine is compiled again. The check runs when
+:mod:`refdem.compiled` is imported, before any compiled function can load its cache.
 """
 
 from __future__ import annotations

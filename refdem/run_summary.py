@@ -5,9 +5,10 @@ Written by :func:`refdem.biaxial.run_cell` when the compression has finished, ne
 
 - ``label``, ``cell`` (every :class:`refdem.biaxial.BiaxialCell` field), ``engine``;
 - ``machine_code``: with the compiled engine, the SHA-256 of the sources its machine code is
-  made from (:func:`refdem.compiled.machine_code.sources_digest`): a checkout with the same
-  digest repeats the run bit for bit, one with another digest only to rounding, then
-  statistically; null for the other engines;
+  made from (:func:`refdem.runner.machine_code_digest`) when the run finished: a checkout with
+  the same digest repeats the run bit for bit, one with another digest only to rounding, then
+  statistically (a run resumed across a change of the digest said so on stderr when it
+  resumed); null for the other engines;
 - ``preparation``: ``settled``, ``steps``, ``time`` [s], ``packing_fraction`` (particle area /
   cell area), ``coordination`` (particle contacts per particle), ``wall_seconds`` and
   ``cpu_seconds`` of the call that finished it;
@@ -32,6 +33,7 @@ import numpy as np
 
 from refdem.io import atomic_write_text, read_csv
 from refdem.metrics import compression_measures
+from refdem.runner import machine_code_digest
 
 SUMMARY = "summary.json"
 
@@ -44,15 +46,6 @@ def expected_sigma3_offset(servo_mass: float, dt: float, outward_speed: float, h
     the measured σ3 = −F / l exceeding p while the cell widens.
     """
     return servo_mass * outward_speed / (dt * height)
-
-
-def machine_code_digest(engine: str) -> str | None:
-    """The compiled engine's sources digest for ``engine == "compiled"``, else None."""
-    if engine != "compiled":
-        return None
-    from refdem.compiled.machine_code import sources_digest
-
-    return sources_digest()
 
 
 def summary(cell, out_dir: str | Path, prepared: dict, solid_area: float, prepared_size: tuple[float, float],

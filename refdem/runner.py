@@ -124,11 +124,24 @@ def _duration(seconds: float) -> str:
     return f"{hours}:{minutes:02d}:{seconds:02d}"
 
 
+def machine_code_digest(engine: str) -> str | None:
+    """For ``engine == "compiled"`` the digest of the sources its machine code is made from
+    (:func:`refdem.compiled.machine_code.sources_digest`; runs with the same digest repeat
+    each other bit for bit), else None."""
+    if engine != "compiled":
+        return None
+    from refdem.compiled.machine_code import sources_digest
+
+    return sources_digest()
+
+
 def save_checkpoint(path: Path, simulation: Simulation, rows: list[dict]) -> Path:
-    """The full state, the rows so far, the scene fingerprint and the engine, atomically."""
+    """The full state, the rows so far, the scene fingerprint, the engine and its machine-code
+    digest (empty for the numpy engines), atomically."""
     arrays = simulation.state.to_arrays()
     arrays["fingerprint"] = np.array(simulation.scene.fingerprint())
     arrays["engine"] = np.array(simulation.engine)
+    arrays["machine_code"] = np.array(machine_code_digest(simulation.engine) or "")
     arrays["rows"] = np.array(json.dumps(rows))
     return save_npz(path, arrays)
 
@@ -136,13 +149,21 @@ def save_checkpoint(path: Path, simulation: Simulation, rows: list[dict]) -> Pat
 def load_checkpoint(path: Path, simulation: Simulation) -> list[dict]:
     """Restore ``simulation.state`` from ``path``; returns the rows written so far.
 
-    Refuses (ValueError) a checkpoint of another scene or engine.
+    Refuses (ValueError) a checkpoint of another scene or engine. A compiled-engine checkpoint
+    of machine code made from other (or unrecorded) sources is resumed with a warning on
+    stderr: the rest of the run may then equal an uninterrupted run only to rounding.
     """
     arrays = load_npz(path)
     if str(arrays["fingerprint"]) != simulation.scene.fingerprint():
         raise ValueError(f"{path} belongs to a different scene; refusing to resume from it")
     if str(arrays["engine"]) != simulation.engine:
         raise ValueError(f"{path} was written by the {arrays['engine']} engine, not {simulation.engine}")
+    current = machine_code_digest(simulation.engine)
+    written_by = str(arrays["machine_code"]) if "machine_code" in arrays else None
+    if current is not None and written_by != current:
+        which = f"other sources (digest {written_by[:12]}" if written_by else "unrecorded sources (no digest"
+        sys.stderr.write(f"[refdem] {path} was written by machine code of {which}, now {current[:12]}): resuming; "
+                         "the rest of the run may equal an uninterrupted run only to rounding\n")
     simulation.state = State.from_arrays(arrays)
     return json.loads(str(arrays["rows"]))
 

@@ -80,6 +80,31 @@ def test_a_checkpoint_of_the_other_engine_is_refused(tmp_path):
         run_with_output(Simulation(scene, engine="plain"), tmp_path, 200, resume=True)
 
 
+def test_a_checkpoint_of_other_machine_code_resumes_with_a_warning(tmp_path, capsys):
+    from refdem.io import save_npz
+    from refdem.runner import machine_code_digest
+
+    scene = Scene.from_dict(grains_on_floor())
+    run_with_output(Simulation(scene, engine="compiled"), tmp_path, 100)
+    checkpoint = load_npz(tmp_path / CHECKPOINT)
+    assert str(checkpoint["machine_code"]) == machine_code_digest("compiled")
+    capsys.readouterr()
+    run_with_output(Simulation(scene, engine="compiled"), tmp_path, 150, resume=True)
+    assert "other sources" not in capsys.readouterr().err  # the same machine code: no warning
+    checkpoint = load_npz(tmp_path / CHECKPOINT)
+    checkpoint["machine_code"] = np.array("0123456789abcdef of other sources")
+    save_npz(tmp_path / CHECKPOINT, checkpoint)
+    result = run_with_output(Simulation(scene, engine="compiled"), tmp_path, 200, resume=True)
+    warning = capsys.readouterr().err
+    assert "machine code of other sources (digest 0123456789ab" in warning and "only to rounding" in warning
+    assert result.steps == 50
+    checkpoint = load_npz(tmp_path / CHECKPOINT)
+    del checkpoint["machine_code"]  # as written before checkpoints recorded it
+    save_npz(tmp_path / CHECKPOINT, checkpoint)
+    run_with_output(Simulation(scene, engine="compiled"), tmp_path, 250, resume=True)
+    assert "machine code of unrecorded sources (no digest" in capsys.readouterr().err
+
+
 def test_a_checkpoint_with_other_columns_is_refused_with_the_columns_named(tmp_path):
     # e.g. a run started by a version that wrote fewer columns: appending rows with new
     # columns would corrupt the CSV

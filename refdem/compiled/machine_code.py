@@ -11,6 +11,7 @@ differs, every cached function of the engine is compiled again. The check runs w
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from pathlib import Path
 
@@ -39,8 +40,11 @@ def marker_path() -> Path:
     return Path(step.advance._cache._cache_path) / _DIGEST_NAME
 
 
+@functools.cache
 def sources_digest() -> str:
-    """SHA-256 of the source files the machine code is compiled from."""
+    """SHA-256 of the source files the machine code is compiled from, read once per process
+    (at import, by :func:`discard_stale_machine_code`): the sources this process compiles,
+    even if the files change while it runs."""
     digest = hashlib.sha256()
     for module in _SOURCES:
         digest.update(Path(module.__file__).read_bytes())

@@ -44,6 +44,7 @@ import numpy as np
 from numba import njit
 
 from refdem.compiled.broad_phase import bounding_boxes
+from refdem.compiled.law import vector_length
 from refdem.geometry import LENGTH_TOLERANCE, TOUCHING_AREA_TOLERANCE
 
 #: Number of values returned per pair by :func:`pair_overlap` (see its docstring).
@@ -66,14 +67,6 @@ CHAIN_MARGIN = 1e-9
 def work_buffer(max_vertices):
     """Scratch space for :func:`pair_overlap` on polygons of up to ``max_vertices`` vertices."""
     return np.zeros((WORK_ROWS, 4 * max_vertices + 4))
-
-
-@njit(cache=True, inline="always")
-def _length(x, y):
-    """√(x² + y²) for the slab margin and the normal of every pair (``math.hypot`` is a library
-    call: those two took 11 % of the overlap time); no overflow or underflow for lengths
-    between 1e-150 and 1e150 m. The rare paths keep the plain overlap's ``hypot``."""
-    return math.sqrt(x * x + y * y)
 
 
 @njit(cache=True, inline="always")
@@ -337,7 +330,9 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     # the overlap lies in the slab low <= u.x <= high, u the direction between the box centres
     direction_x = 0.5 * (q_low_x + q_high_x - p_low_x - p_high_x)
     direction_y = 0.5 * (q_low_y + q_high_y - p_low_y - p_high_y)
-    margin = CHAIN_MARGIN * scale * _length(direction_x, direction_y)
+    # √(x² + y²) here and for the normal: math.hypot, a library call, took 11 % of the overlap
+    # time; the rare paths below keep the plain overlap's hypot
+    margin = CHAIN_MARGIN * scale * vector_length(direction_x, direction_y)
     _, _, high, top = _projected_copy(work, x, y, p, n, reference_x, reference_y, direction_x, direction_y,
                                       _P_X, _P_PROJECTION)
     low, bottom, _, _ = _projected_copy(work, x, y, q, m, reference_x, reference_y, direction_x, direction_y,
@@ -403,7 +398,7 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     gradient_x = 0.5 * edge_sum_y
     gradient_y = -0.5 * edge_sum_x
     moment *= 0.5
-    chord_length = _length(gradient_x, gradient_y)
+    chord_length = vector_length(gradient_x, gradient_y)
 
     if chord_length > tolerance:
         normal_x = -gradient_x / chord_length

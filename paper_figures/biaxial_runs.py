@@ -23,24 +23,26 @@ from pathlib import Path
 
 import numpy as np
 
-from refdem.biaxial import PAPER_CELL, QUICK_CELL, BiaxialCell, cell_scene, run_cell
+from refdem.biaxial.cell import PAPER_CELL, QUICK_CELL, BiaxialCell
+from refdem.biaxial.compression import compression_simulation
+from refdem.biaxial.criteria import PreparationFailed
+from refdem.biaxial.pipeline import run_cell
+from refdem.biaxial.preparation import PREPARED, Prepared
 from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.metrics import align_on_linear_regime
-from refdem.run_summary import read_summary
+from refdem.biaxial.summary import read_summary
 from refdem.runner import RunInterrupted, load_checkpoint, termination_as_interrupt
 from refdem.simulation import Simulation, SimulationError, preferred_engine
 
 QUICK_FIGURE_CELL = replace(
     QUICK_CELL, particles=100, lid_speed=0.025, max_strain=0.08, dt_fraction=0.1, output_every=100,
-    min_settle_time=0.1, max_settle_time=0.3, settle_speed=1.0e-2,
+    max_settle_time=1.0,
 )
 """CI size, derived from the quick cell of ``refdem run biaxial`` (:data:`refdem.biaxial.QUICK_CELL`):
 the quick figure set runs 19 variants in the test suite, so each is smaller and faster:
-100 particles, lid 0.025 m/s to 8 % strain, dt = T/10, short preparation.
-
-Measured preparation of a 100-particle cell: the servo walls have compacted it after
-0.06 s and the rms speed is below 1e-2 m/s after about 0.11 s, hence the time bounds.
+100 particles, lid 0.025 m/s to 8 % strain, dt = T/10. The isotropic protocol prepares
+such a cell to every end criterion in about 0.4 s of simulated time.
 One run (c-30 %, elongation 1.8, four monomers, to 5 % at 0.025 m/s) took 44 s on the
 shared 2-core machine.
 """
@@ -110,7 +112,7 @@ def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, th
         recorder = CompressionRecorder(folder / "compression", cell.max_strain, cell.output_every, animate=animate)
         try:
             run_cell(cell, folder, engine=engine, on_output=recorder)
-        except SimulationError as error:
+        except (SimulationError, PreparationFailed) as error:
             raise RuntimeError(f"variant {cell.label} stopped: {error} (state in {folder})") from None
         write_run_pictures(folder / "compression", folder, cell.label, animate)
     return str(folder)
@@ -298,10 +300,8 @@ def strength(curve: Curve) -> Strength:
 def final_simulation(cell: BiaxialCell, folder: str | Path) -> Simulation:
     """The compression simulation of a finished run, restored to its last checkpoint."""
     folder = Path(folder)
-    prepared = load_npz(folder / "prepared.npz")
     checkpoint = folder / "compression" / "checkpoint.npz"
-    simulation = Simulation(cell_scene(cell, "compression", particle_state=prepared, wall_state=prepared["walls"]),
-                            engine=str(load_npz(checkpoint)["engine"]))
+    simulation = compression_simulation(cell, Prepared.load(folder / PREPARED), engine=str(load_npz(checkpoint)["engine"]))
     load_checkpoint(checkpoint, simulation)
     return simulation
 

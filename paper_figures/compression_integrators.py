@@ -25,7 +25,7 @@ from refdem.biaxial import compress_with_summary, prepare
 from refdem.io import atomic_write_text
 from refdem.paper_figures.biaxial_runs import is_finished
 from refdem.paper_figures.paper_campaign import PAPER_CELL
-from refdem.run_summary import read_summary
+from refdem.biaxial.summary import read_summary
 from refdem.simulation import ENGINES, SimulationError, preferred_engine
 
 BASE = replace(PAPER_CELL, particles=400, max_settle_time=1.0, output_every=500, seed=1)

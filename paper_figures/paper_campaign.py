@@ -11,24 +11,19 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from refdem.paper_figures.biaxial_runs import variant
-from refdem import biaxial
-from refdem.biaxial import BiaxialCell
-
-PAPER_CELL = replace(biaxial.PAPER_CELL, dt_fraction=0.05, gear_values=3, preparation="frictionless",
-                     tangential_damping=0.0, max_settle_time=2.0)
-"""The paper's cell (§3, Tab. 1): 1400 particles, lid 0.01 m/s, σ3 = 1e4 N/m, 10 % strain,
-a sample every 1000 steps; dt = T/20 with 3-value Gear and the frictionless preparation,
-which gives the dense packing the paper's curves show (docs/results/preparation: packing
-fraction 0.875 against 0.808, a peak at minimal volume; docs/biaxial.md gives the reasons)."""
+from refdem.biaxial.cell import PAPER_CELL, BiaxialCell
 
 SEEDS = (1, 2, 3)
 
-LATER_GUARD = 0.5
-"""``max_overlap_fraction`` of the SECOND and THIRD groups. At the default 0.25 the guard
-stopped two of the six first cluster runs at a lid contact, c-30 % seed 1 at 6.5 % strain
-(after its peak) and c-15 % seed 1 at 3.1 % (before it): a lid–monomer overlap at a quarter
-of the monomer under a force chain, not a blow-up. The FIRST group keeps 0.25, under which
-its runs finished; the guard changes nothing until it fires."""
+PROTOCOLS = ("isotropic", "deposited")
+"""The preparation protocols the first claims are decided under (docs/biaxial.md §3); the
+other claims' variants run under the default, ``PAPER_CELL.preparation``."""
+
+GUARD = 0.5
+"""``max_overlap_fraction`` of every campaign run: the runaway-overlap guard stops a run when
+an overlap exceeds half of its smaller monomer. A lid–monomer contact under a force chain
+reaches a quarter of a small monomer in a regular c-30 % compression (docs/biaxial.md §6);
+the guard changes nothing until it fires."""
 
 
 def _solid(elongation: float, **changes):
@@ -80,21 +75,38 @@ VARIANTS = {**FIRST, **SECOND, **THIRD}
 """Variant name -> function of the base cell giving the BiaxialCell changes."""
 
 
-def run_name(variant_name: str, seed: int) -> str:
-    """Folder name of one run, e.g. ``solid-e1.8-seed2``."""
-    return f"{variant_name}-seed{seed}"
+def run_name(variant_name: str, seed: int, protocol: str | None = None) -> str:
+    """Folder name of one run, e.g. ``solid-e1.8-isotropic-seed2``."""
+    return f"{variant_name}-{protocol or PAPER_CELL.preparation}-seed{seed}"
 
 
 def campaign_runs(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> dict[str, BiaxialCell]:
-    """Run name -> cell, in priority order: FIRST for every seed, then SECOND for seed 1, 2,
-    ..., then THIRD likewise (a cut from the end never loses a seed of the first claims)."""
+    """Run name -> cell, in priority order: FIRST under every protocol for seed 1, 2, ...,
+    then SECOND and THIRD under the default protocol for seed 1, 2, ... (a cut from the end
+    never loses a seed of the first claims)."""
     runs = {}
-    for group, guard in ((FIRST, {}), (SECOND, {"max_overlap_fraction": LATER_GUARD}),
-                         (THIRD, {"max_overlap_fraction": LATER_GUARD})):
+    for seed in seeds:
+        for protocol in PROTOCOLS:
+            for name, changes in FIRST.items():
+                runs[run_name(name, seed, protocol)] = variant(base, seed=seed, preparation=protocol,
+                                                               max_overlap_fraction=GUARD, **changes(base))
+    for group in (SECOND, THIRD):
         for seed in seeds:
             for name, changes in group.items():
-                runs[run_name(name, seed)] = variant(base, seed=seed, **changes(base), **guard)
+                runs[run_name(name, seed)] = variant(base, seed=seed, max_overlap_fraction=GUARD, **changes(base))
     return runs
+
+
+STUDY_PARTICLES = 400
+"""Particles of the protocol study: the first claims under both protocols, at a quarter of
+the paper's cost per run."""
+
+
+def protocol_study_runs(seeds=SEEDS) -> dict[str, BiaxialCell]:
+    """The protocol study (``examples/sweep_protocols.toml``): the FIRST variants under every
+    protocol at :data:`STUDY_PARTICLES` particles, seed 1 of all first."""
+    return {name: replace(cell, particles=STUDY_PARTICLES) for name, cell in campaign_runs(seeds=seeds).items()
+            if any(name == run_name(variant_name, cell.seed, cell.preparation) for variant_name in FIRST)}
 
 
 @dataclass(frozen=True)
@@ -157,10 +169,25 @@ def campaign_toml(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> str:
     return sweep_text(campaign_runs(base, seeds), "paper", COMMENTS, EXPLICIT_FIELDS)
 
 
+def protocol_study_toml(seeds=SEEDS) -> str:
+    """The sweep file of the protocol study."""
+    from refdem.cli.figures import sweep_text
+
+    return sweep_text(protocol_study_runs(seeds), "paper", STUDY_COMMENTS, EXPLICIT_FIELDS)
+
+
 COMMENTS = (
     "The paper campaign: 1400-particle cells (paper §3, Tab. 1), lid 0.01 m/s, sigma3 = 1e4 N/m,",
     "10 % strain, seeds 1-3. Order = priority: the elongation triple and the elongation-1.0",
-    "constriction pair for every seed, then the other claims' variants, then Figs. 11-12.",
+    "constriction pair under both preparation protocols for every seed, then the other claims'",
+    "variants, then Figs. 11-12, under the default protocol.",
     "The same list as paper_figures/paper_campaign.py (a test keeps them equal). Run (resumable):",
     "    refdem sweep examples/sweep_paper.toml --out docs/results/paper --engine compiled",
+)
+
+STUDY_COMMENTS = (
+    "The protocol study: the elongation triple and the elongation-1.0 constriction pair under both",
+    "preparation protocols, 400 particles, otherwise the paper campaign's cells; seed 1 of all first.",
+    "The same list as paper_figures/paper_campaign.py (a test keeps them equal). Run (resumable):",
+    "    refdem sweep examples/sweep_protocols.toml --out docs/results/protocols --engine compiled",
 )

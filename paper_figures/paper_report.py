@@ -25,7 +25,7 @@ from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CL
                                                  campaign_runs, run_name)
 from refdem.io import atomic_write_text, read_csv
 from refdem.metrics import (MEASURE_NAMES, growth_verdict, mean_interval, ratio_interval, verdict)
-from refdem.run_summary import read_summary
+from refdem.biaxial.summary import read_summary
 
 STRENGTH_MEASURES = ("peak_deviator", "peak_sigma1", "peak_friction_angle", "stiffness")
 """The measures every claim's ratio is given in; the first is the primary one

@@ -20,7 +20,7 @@ import numpy as np
 
 from refdem.paper_figures.biaxial_runs import is_finished
 from refdem.io import atomic_write_text
-from refdem.run_summary import read_summary
+from refdem.biaxial.summary import read_summary
 
 COMMANDS = {
     "preparation": "refdem sweep examples/sweep_preparation.toml --out docs/results/preparation",

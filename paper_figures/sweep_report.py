@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 from refdem.paper_figures.biaxial_runs import load_curve, plot_curves, write_png
-from refdem.biaxial import BiaxialCell
+from refdem.biaxial.cell import BiaxialCell
 from refdem.io import atomic_write_text, read_csv
 from refdem.metrics import compression_measures
 

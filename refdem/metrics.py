@@ -4,6 +4,8 @@ Per run (arrays of shape (K,) over the K samples of the compression, paper §3�
 
 - peak lid stress σ1, peak deviator q = σ1 − σ3 and peak mobilised friction angle
   φ = asin((σ1 − σ3)/(σ1 + σ3)), with σ3 the stress measured at the side walls;
+- residual deviator: the mean q over the strain band :data:`RESIDUAL_BAND` (NaN for a run
+  that stopped before the band's end);
 - stiffness: slope of a straight line fitted to the first rise of σ1 through 20–60 % of its
   peak excess over σ3 (:func:`align_on_linear_regime`);
 - strain at the peak and at the minimal volume: a maximum (minimum) at the run's last sample
@@ -26,6 +28,10 @@ import numpy as np
 
 LINEAR_REGIME = (0.2, 0.6)
 """Band of the peak excess stress (σ1 − σ3) in which the linear regime is fitted."""
+
+RESIDUAL_BAND = (0.07, 0.10)
+"""Strain band of the residual strength: the mean deviator over the last 3 % of a 10 % run
+(soil mechanics' critical state)."""
 
 FLUCTUATION_WINDOW_STRAIN = 0.005
 """Width (in strain) of the centred running mean about which the fluctuations are measured."""
@@ -165,6 +171,7 @@ class Measures:
 
     peak_sigma1: float
     peak_deviator: float
+    residual_deviator: float
     peak_friction_angle: float
     stiffness: float
     strain_at_peak: float
@@ -179,10 +186,20 @@ class Measures:
     fluctuation: float
 
 
-MEASURE_NAMES = ("peak_sigma1", "peak_deviator", "peak_friction_angle", "stiffness", "strain_at_peak",
+MEASURE_NAMES = ("peak_sigma1", "peak_deviator", "residual_deviator", "peak_friction_angle", "stiffness", "strain_at_peak",
                  "strain_at_min_volume", "packing_fraction", "coordination", "sigma3_mean", "sigma3_sd",
                  "sigma3_min", "sigma3_max", "fluctuation")
 """The numeric fields of :class:`Measures`, in report order."""
+
+
+def residual_deviator(strain, q, band: tuple[float, float] = RESIDUAL_BAND) -> float:
+    """Mean of ``q`` (K,) over the samples with strain in ``band``; NaN unless the run reached
+    the band's end (to 0.1 % of it)."""
+    strain = np.asarray(strain, dtype=float)
+    inside = (strain >= band[0]) & (strain <= band[1] * (1.0 + 1e-6))
+    if strain[-1] < band[1] * (1.0 - 1e-3) or not inside.any():
+        return math.nan
+    return float(np.mean(np.asarray(q, dtype=float)[inside]))
 
 
 def side_stress(sigma3_left, sigma3_right) -> np.ndarray:
@@ -215,6 +232,7 @@ def compression_measures(compression: dict, solid_area: float, prepared_volume: 
     return Measures(
         peak_sigma1=float(np.max(sigma1)),
         peak_deviator=top_q.value,
+        residual_deviator=residual_deviator(strain, deviator(sigma1, sigma3)),
         peak_friction_angle=float(np.max(friction_angle(sigma1, sigma3))),
         stiffness=stiffness,
         strain_at_peak=top_q.strain,

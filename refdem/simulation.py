@@ -21,6 +21,7 @@ import numpy as np
 
 from refdem.detection import Contacts, detect_plain, detect_vectorized
 from refdem.forces import ContactResult, contact_forces, contact_powers
+from refdem.contact import vector_length
 from refdem.contact_memory import ContactMemory, pair_keys
 from refdem.kinematics import world_points, world_polygons
 from refdem.model import Model, build_model
@@ -128,9 +129,16 @@ class Simulation:
         return self.model.dt
 
     def energy(self) -> dict:
-        """The energy ledger now [J]: kinetic, gravitational, elastic stored, damping and
-        friction losses, wall work, and ``total`` = kinetic + gravitational + elastic +
-        damping + friction − wall_work, constant to integrator accuracy."""
+        """The energy terms now [J] (docs/model.md#energy-ledger).
+
+        ``kinetic`` and ``gravitational`` of the free bodies; ``elastic``, the energy stored in
+        the current overlaps (:meth:`stored_elastic_energy`: zero without contacts, never
+        negative); the losses ``damping`` and ``friction`` and the ``wall_work`` integrated
+        over the run; ``law_net_work``, the work the normal law has done on the bodies beyond
+        what it stored, ``elastic − ∫(−P_el) dt`` (zero for a conservative force; the paper's
+        law, eq. 2, is not one); and ``total`` = kinetic + gravitational + elastic + damping +
+        friction − wall_work, which changes by ``law_net_work`` (to integrator accuracy).
+        """
         model, state = self.model, self.state
         free = model.free
         kinetic = 0.5 * float(
@@ -141,16 +149,32 @@ class Simulation:
         if model.gravity is not None:
             gravitational = -float(np.sum(model.mass[free] * (state.position[free] @ model.gravity)))
         ledger = state.ledger
-        total = kinetic + gravitational + ledger.elastic + ledger.damping + ledger.friction - ledger.wall_work
+        stored = self.stored_elastic_energy()
+        total = kinetic + gravitational + stored + ledger.damping + ledger.friction - ledger.wall_work
         return {
             "kinetic": kinetic,
             "gravitational": gravitational,
-            "elastic": ledger.elastic,
+            "elastic": stored,
             "damping": ledger.damping,
             "friction": ledger.friction,
             "wall_work": ledger.wall_work,
+            "law_net_work": stored - ledger.elastic,
             "total": total,
         }
+
+    def stored_elastic_energy(self) -> float:
+        """Elastic energy of the current overlaps [J]: Σ Y A² / (2 l L) = Σ F_el A / (2 L) over
+        the contacts, with A the overlap area, l the characteristic length and L = |∇A| the
+        chord length (docs/model.md#energy-ledger, eq. M9). Exact where l and L do not change
+        with the overlap (face-on squares); zero without contacts."""
+        evaluation = self.contact_evaluation()
+        contacts = evaluation.contacts
+        if contacts is None or contacts.count == 0:
+            return 0.0
+        chord = vector_length(contacts.area_gradient[:, 0], contacts.area_gradient[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            energy = np.where(chord > 0.0, evaluation.result.elastic * contacts.area / (2.0 * chord), 0.0)
+        return float(np.sum(energy))
 
     def contact_evaluation(self) -> Evaluation:
         """The forces at the current state, without advancing or changing it (for pictures and

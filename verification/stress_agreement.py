@@ -46,7 +46,8 @@ from pathlib import Path
 import numpy as np
 
 from refdem import shapes
-from refdem.biaxial import WALL_THICKNESS_FACTOR, BiaxialCell, run_cell
+from refdem.biaxial.cell import LAYOUT, BiaxialCell
+from refdem.biaxial.pipeline import run_cell
 from refdem.observables import contact_network, love_weber_stress
 from refdem.verification import core
 
@@ -73,7 +74,7 @@ def separation_terms(simulation) -> dict:
         ``floor_lid_shear`` (Σ_floor, lid F_x (x_c - x_centre) / V); and the bounded terms
         ``lever_y``, ``inertia_y``, ``sampling_y``, ``lever_x``, ``inertia_x``, ``sampling_x``.
     """
-    thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
+    thickness = LAYOUT.thickness
     network = contact_network(simulation)
     position = network.position
     floor_face = position[FLOOR, 1] + 0.5 * thickness

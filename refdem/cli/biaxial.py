@@ -13,7 +13,9 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from refdem.biaxial import PAPER_CELL, PREPARATIONS, QUICK_CELL, BiaxialCell, changed_cell, run_cell
+from refdem.biaxial.cell import PAPER_CELL, PREPARATIONS, QUICK_CELL, BiaxialCell, changed_cell
+from refdem.biaxial.criteria import PreparationFailed
+from refdem.biaxial.pipeline import run_cell
 from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
@@ -25,7 +27,7 @@ CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
 CELL_FIELD_OPTIONS = ("particles", "elongation", "constriction", "monomers", "characteristic_length",
                       "youngs_modulus", "seed", "max_strain", "lid_speed", "preparation")
 """Options of :func:`add_biaxial_arguments` that replace a BiaxialCell field of the same name."""
-CELL_OPTIONS = CELL_FIELD_OPTIONS + ("paper", "animate")
+CELL_OPTIONS = CELL_FIELD_OPTIONS + ("paper", "animate", "force_compression")
 """Every option of :func:`add_biaxial_arguments` (attribute names)."""
 
 
@@ -41,7 +43,10 @@ def add_biaxial_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--max-strain", type=float, help="stop at this lid strain")
     group.add_argument("--lid-speed", type=float, help="[m/s], paper 0.01")
     group.add_argument("--preparation", choices=PREPARATIONS,
-                       help="compact the packing with the cell's friction (servo, default) or with mu = 0 (frictionless)")
+                       help="preparation protocol (docs/biaxial.md section 3): isotropic (default) or deposited")
+    group.add_argument("--force-compression", action="store_true", default=None,
+                       help="compress even when the preparation missed an end criterion (the run is flagged in "
+                            "summary.json and left out of every verdict)")
     group.add_argument("--animate", action="store_true", default=None,
                        help="also write compression.gif (particles coloured by contact force)")
     group.add_argument("--paper", action="store_true", default=None,
@@ -105,10 +110,14 @@ def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:
     recorder = CompressionRecorder(out_dir / "compression", cell.max_strain, cell.output_every,
                                    getattr(arguments, "vtk_every", 0), animate)
     try:
-        result = run_cell(cell, out_dir, progress=not arguments.quiet, engine=arguments.engine, on_output=recorder)
+        result = run_cell(cell, out_dir, progress=not arguments.quiet, engine=arguments.engine, on_output=recorder,
+                          force_compression=bool(getattr(arguments, "force_compression", False)))
     except RunInterrupted as interrupted:
         print(f"[refdem] {interrupted}", file=sys.stderr)
         return 130
+    except PreparationFailed as failed:
+        print(f"[refdem] {failed}", file=sys.stderr)
+        return 2
     pictures = [plot_stress_strain(result.out_dir / "timeseries.csv", out_dir / "stress_strain.png", cell.label)]
     pictures += write_run_pictures(result.out_dir, out_dir, cell.label, animate)
     print(f"[refdem] wrote {result.out_dir / 'timeseries.csv'} and " + ", ".join(path.name for path in pictures),

@@ -36,7 +36,7 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from refdem.biaxial import BiaxialCell
+from refdem.biaxial.cell import BiaxialCell
 from refdem.cli.biaxial import CELL_FIELDS, cell_from_table
 from refdem.scene import SceneError, read_toml
 from refdem.simulation import ENGINES

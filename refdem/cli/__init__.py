@@ -1,15 +1,13 @@
-"""The ``refdem`` command line.
+"""The ``refdem`` command line: :func:`main`, the console script, and :func:`build_parser`.
 
-``refdem shapes --out DIR``                 the paper's Fig. 1, 3, 4, 6 equivalents (PNG)
-``refdem run SCENE.toml --out DIR``         run a scene (CSV, checkpoints, final state)
-``refdem run biaxial --out DIR``            the paper's biaxial compression (embedded scene)
-``refdem verify [--quick|--full]``          the verification suites and their report
-``refdem figures [--quick|--full]``         the paper's figures from simulations
-``refdem sweep SWEEP.toml``                 independent runs in parallel, resumable
-``refdem conformance MODULE:FUNCTION``      check another code against the reference kit
+``shapes`` and ``run`` are defined here; ``verify`` and ``accuracy`` (:mod:`refdem.cli.verify`),
+``figures`` and ``sweep`` (:mod:`refdem.cli.figures`) and ``conformance``
+(:mod:`refdem.cli.conformance`) register themselves. The description, the version and the
+examples at the end of every help text come from :mod:`refdem.cli.front_door`.
 
 Errors in the input (a bad scene, a bad argument) end with a one-line message and exit code 2;
-an interrupted run ends with exit code 130 after writing a checkpoint.
+an interrupted run ends with exit code 130 after writing a checkpoint. ``refdem`` without a
+command prints the help and exits with 2.
 """
 
 from __future__ import annotations
@@ -19,7 +17,8 @@ import sys
 from pathlib import Path
 
 from refdem.cli.biaxial import CELL_OPTIONS, add_biaxial_arguments, cell_from_table, run_biaxial
-from refdem.cli.options import refuse_given
+from refdem.cli.front_door import DESCRIPTION, epilog, overview, refdem_version
+from refdem.cli.options import positive_integer, positive_number, refuse_given
 from refdem.scene import Scene, SceneError, read_toml
 from refdem.simulation import DEFAULT_ENGINE, ENGINES
 
@@ -86,14 +85,25 @@ def _command_run(arguments) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="refdem", description=__doc__.split("\n\n")[0])
+    """The parser of the ``refdem`` command line with every subcommand.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Its subcommands set ``handler``, the function that runs the parsed command.
+    """
+    parser = argparse.ArgumentParser(prog="refdem", description=DESCRIPTION, epilog=overview(),
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"refdem {refdem_version()}")
     commands = parser.add_subparsers(dest="command", required=True)
 
-    shapes = commands.add_parser("shapes", help="draw the paper's Fig. 1, 3, 4, 6 equivalents")
+    shapes = commands.add_parser("shapes", help="draw the paper's Fig. 1, 3, 4, 6 equivalents",
+                                 epilog=epilog("shapes"), formatter_class=argparse.RawDescriptionHelpFormatter)
     shapes.add_argument("--out", required=True, help="folder for the PNG files")
     shapes.set_defaults(handler=_command_shapes)
 
-    run = commands.add_parser("run", help="run a TOML scene, or 'biaxial' for the paper's test")
+    run = commands.add_parser("run", help="run a TOML scene, or 'biaxial' for the paper's test",
+                              epilog=epilog("run"), formatter_class=argparse.RawDescriptionHelpFormatter)
     run.add_argument("scene", help="a scene file (TOML) or 'biaxial'")
     run.add_argument("--out", default=None, help="output folder (default: run-<scene name>)")
     run.add_argument("--engine", choices=ENGINES, default=None,
@@ -101,10 +111,10 @@ def build_parser() -> argparse.ArgumentParser:
                           f"{DEFAULT_ENGINE} for scene files")
     run.add_argument("--resume", action="store_true",
                      help="continue from the checkpoint in --out (a biaxial run always does)")
-    run.add_argument("--steps", type=_positive_int, help="number of steps (total; scene files only)")
-    run.add_argument("--until", type=_positive_float, help="simulated time [s] (scene files only)")
+    run.add_argument("--steps", type=positive_integer, help="number of steps (total; scene files only)")
+    run.add_argument("--until", type=positive_number, help="simulated time [s] (scene files only)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
-    run.add_argument("--vtk-every", type=_positive_int, default=0, metavar="N",
+    run.add_argument("--vtk-every", type=positive_integer, default=0, metavar="N",
                      help="write a ParaView frame every N steps into OUT/paraview (a multiple of the output "
                           "interval; docs/paraview.md)")
     add_biaxial_arguments(run)
@@ -122,22 +132,25 @@ def _add_other_commands(commands) -> None:
     conformance.register(commands)
 
 
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
-    return value
-
-
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``refdem`` command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``refdem``; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status: 0 done, 1 a check failed, 2 a bad input (and no arguments at all, after
+        printing the help to stderr), 3 a run stopped on a simulation error, 130 interrupted.
+        Errors that argparse finds raise SystemExit(2) after naming the option.
+    """
     parser = build_parser()
+    if not (sys.argv[1:] if argv is None else argv):
+        parser.print_help(sys.stderr)
+        return 2
     arguments = parser.parse_args(argv)
     if arguments.command == "run" and arguments.out is None:
         arguments.out = f"run-{Path(arguments.scene).stem}"

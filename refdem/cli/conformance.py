@@ -11,12 +11,14 @@ fails. The kind is read from the callable's ``conformance_kind`` attribute (set 
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import json
 import os
 import sys
 from pathlib import Path
 
+from refdem.cli.front_door import epilog
 from refdem.conformance import KINDS, check
 from refdem.io import atomic_write_text
 
@@ -24,7 +26,8 @@ from refdem.io import atomic_write_text
 def register(commands) -> None:
     """Add the ``conformance`` subcommand to an argparse subparsers object."""
     conformance = commands.add_parser(
-        "conformance", help="check another code's overlap, contact law or collisions against the reference kit")
+        "conformance", help="check another code's overlap, contact law or collisions against the reference kit",
+        epilog=epilog("conformance"), formatter_class=argparse.RawDescriptionHelpFormatter)
     conformance.add_argument("target", help="the callable to check, as MODULE:FUNCTION")
     conformance.add_argument("--kind", choices=KINDS, default=None,
                              help="which kit (default: the callable's conformance_kind attribute)")

@@ -1,11 +1,15 @@
-"""Refusing a command-line option that the chosen command would not use.
+"""Command-line options: refusing those the chosen command would not use; positive values.
 
 An option that is accepted and then ignored misleads: ``refdem run biaxial --steps 100`` must
 not run 60 000 steps. Options that apply only in some cases have the default ``None`` (not
 given), and the command refuses them where they do not apply, with exit status 2.
+:func:`positive_integer` and :func:`positive_number` are the argparse types of options whose
+value must be positive; their messages say what was expected and what was given.
 """
 
 from __future__ import annotations
+
+import argparse
 
 
 def refuse_given(arguments, names, reason: str) -> None:
@@ -22,3 +26,56 @@ def refuse_given(arguments, names, reason: str) -> None:
     given = [f"--{name.replace('_', '-')}" for name in names if getattr(arguments, name, None) is not None]
     if given:
         raise ValueError(f"{', '.join(given)}: {reason}")
+
+
+def positive_integer(text: str) -> int:
+    """The argparse type of an option that takes a positive integer.
+
+    Parameters
+    ----------
+    text : str
+        The option's value as given.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        If ``text`` is not an integer or not positive; argparse prefixes the option's name.
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def positive_number(text: str) -> float:
+    """The argparse type of an option that takes a positive number.
+
+    Parameters
+    ----------
+    text : str
+        The option's value as given.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        If ``text`` is not a number or not positive (NaN included); argparse prefixes the
+        option's name.
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        value = None
+    if value is None or not value > 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value

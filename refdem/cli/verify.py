@@ -8,17 +8,19 @@ Registered by :mod:`refdem.cli` through :func:`register`.
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
 
+from refdem.cli.front_door import epilog
 from refdem.simulation import DEFAULT_ENGINE, ENGINES
-
 
 
 def register(commands) -> None:
     """Add the ``verify`` and ``accuracy`` subcommands to an argparse subparsers object."""
-    verify = commands.add_parser("verify", help="run the verification suites and write their report")
+    verify = commands.add_parser("verify", help="run the verification suites and write their report",
+                                 epilog=epilog("verify"), formatter_class=argparse.RawDescriptionHelpFormatter)
     level = verify.add_mutually_exclusive_group()
     level.add_argument("--quick", dest="mode", action="store_const", const="quick",
                        help="the CI suite, a few minutes (default)")
@@ -29,7 +31,8 @@ def register(commands) -> None:
     verify.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE)
     verify.set_defaults(handler=command_verify)
 
-    accuracy = commands.add_parser("accuracy", help="what accuracy costs in time: error vs wall-clock study")
+    accuracy = commands.add_parser("accuracy", help="what accuracy costs in time: error vs wall-clock study",
+                                   epilog=epilog("accuracy"), formatter_class=argparse.RawDescriptionHelpFormatter)
     accuracy.add_argument("--out", default="verification-report", help="report folder (default: verification-report)")
     accuracy.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE)
     accuracy.set_defaults(handler=command_accuracy)

@@ -1,4 +1,4 @@
-"""Benchmark of the public list API ``refdem.geometry.overlap_many(list, list)``.
+"""Benchmark of the public list API ``refdem.overlap_batch.overlap_many(list, list)``.
 
 The same 3000 dodecagon pairs as ``test_overlap_kernel.py`` (0.1–3 % overlap), given as two
 Python lists of (12, 2) arrays: the cost includes validating and packing every polygon. The
@@ -15,8 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 import gates
-from refdem.geometry import overlap_many
-from refdem.overlap_batch import overlap_packed
+from refdem.overlap_batch import overlap_many, overlap_packed
 from refdem.packed_polygons import PackedPolygons
 from test_overlap_kernel import PAIR_COUNT, dodecagon_pairs, make_dodecagon_pairs  # noqa: F401 (fixture)
 

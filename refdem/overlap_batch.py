@@ -4,6 +4,10 @@ For B pairs (P_b, Q_b) of convex counter-clockwise polygons this module computes
 polygon O = P ∩ Q of every pair at once (docs/model.md#overlap-geometry; paper
 Fig. 1), following the shared conventions of the plain kernel ``refdem.geometry.overlap``.
 
+:func:`overlap_many` is the public list API: two sequences of polygons, validated and packed,
+one :class:`OverlapBatch` back. :func:`overlap_packed` is the kernel on polygons already packed
+(:class:`refdem.packed_polygons.PackedPolygons`), as the vectorised engine calls it every step.
+
 Method
 ------
 Every edge of P is clipped against the half-planes of Q (Cyrus–Beck) and every edge of Q

@@ -22,7 +22,8 @@ import pytest
 
 import gates
 from test_engine_step import SCALING_COUNTS, check_packing, packed_scene, step_seconds
-from refdem.biaxial import PAPER_CELL, cell_scene
+from refdem.biaxial.cell import PAPER_CELL
+from refdem.biaxial.preparation import start_scene
 from refdem.compiled.engine import set_threads
 from refdem.scene import Scene
 from refdem.simulation import Simulation
@@ -106,7 +107,7 @@ def test_paper_cell_20000_steps(benchmark, variant):
     """20 000 steps of the paper's 1400-particle cell (its preparation: every effect, the
     servo), one thread: the per-step cost behind the projected paper-run times."""
     cell = PAPER_CELL if variant == "solid" else replace(PAPER_CELL, constriction=0.3, monomers=4)
-    simulation = Simulation(cell_scene(cell, "preparation"), engine="compiled")
+    simulation = Simulation(start_scene(cell), engine="compiled")
     threads = numba.get_num_threads()
     set_threads(1)
     try:

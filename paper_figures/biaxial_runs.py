@@ -28,7 +28,7 @@ from refdem.biaxial.compression import compression_simulation
 from refdem.biaxial.criteria import PreparationFailed
 from refdem.biaxial.pipeline import run_cell
 from refdem.biaxial.preparation import PREPARED, Prepared
-from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
+from refdem.biaxial_pictures import CompressionRecorder, write_prepared_picture, write_run_pictures
 from refdem.io import load_npz, read_csv, write_figure_png
 from refdem.metrics import align_on_linear_regime
 from refdem.biaxial.summary import read_summary
@@ -95,7 +95,8 @@ def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, th
     """Run (or resume) one variant in ``folder`` unless it is finished; returns the folder.
 
     A run that was (re)started also writes its pictures into ``folder``
-    (:func:`refdem.biaxial_pictures.write_run_pictures`; ``compression.gif`` with ``animate``).
+    (:func:`refdem.biaxial_pictures.write_run_pictures`, ``compression.gif`` with ``animate``, and
+    ``prepared.png``).
 
     Raises
     ------
@@ -115,6 +116,7 @@ def run_one(cell: BiaxialCell, folder: str | Path, engine: str | None = None, th
         except (SimulationError, PreparationFailed) as error:
             raise RuntimeError(f"variant {cell.label} stopped: {error} (state in {folder})") from None
         write_run_pictures(folder / "compression", folder, cell.label, animate)
+        write_prepared_picture(cell, folder, engine)
     return str(folder)
 
 

@@ -21,15 +21,17 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from refdem.biaxial import compress_with_summary, prepare
+from refdem.biaxial.pipeline import compress_and_summarise
+from refdem.biaxial.criteria import PreparationFailed
+from refdem.biaxial.preparation import prepare
 from refdem.io import atomic_write_text
 from refdem.paper_figures.biaxial_runs import is_finished
 from refdem.paper_figures.paper_campaign import PAPER_CELL
 from refdem.biaxial.summary import read_summary
 from refdem.simulation import ENGINES, SimulationError, preferred_engine
 
-BASE = replace(PAPER_CELL, particles=400, max_settle_time=1.0, output_every=500, seed=1)
-"""The campaign's cell at 400 particles (the preparation study's frictionless seed-1 cell)."""
+BASE = replace(PAPER_CELL, particles=400, output_every=500, seed=1)
+"""The campaign's cell at 400 particles, seed 1, prepared by the default protocol."""
 
 SETTINGS = tuple((values, fraction) for values in (3, 5) for fraction in (0.1, 0.05, 0.025))
 """(Gear values, dt / T) of the compressions; the last is the reference."""
@@ -46,14 +48,16 @@ def run(out_dir: str | Path, engine: str | None = None, base=BASE, settings=SETT
     out_dir = Path(out_dir)
     engine = engine or preferred_engine()
     prepared = prepare(base, out_dir / "prepared", engine=engine)
-    preparation_dt = json.loads((out_dir / "prepared" / "preparation" / "scene.json").read_text())["dt"]
+    if not prepared.held:
+        raise PreparationFailed(base.label, prepared.criteria)
+    preparation_dt = json.loads((out_dir / "prepared" / "preparation" / "relaxation" / "scene.json").read_text())["dt"]
     for values, fraction in settings:
         cell = replace(base, gear_values=values, dt_fraction=fraction)
         folder = out_dir / "runs" / run_name(values, fraction)
         if is_finished(cell, folder):
             continue
         try:
-            compress_with_summary(cell, folder, prepared, engine, preparation_dt=preparation_dt)
+            compress_and_summarise(cell, folder, prepared, engine, preparation_dt=preparation_dt)
         except SimulationError:
             pass  # its summary says where and why it stopped; the table shows it
     return write(out_dir, base, settings)

@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 
 from refdem.paper_figures.biaxial_runs import variant
 from refdem.biaxial.cell import PAPER_CELL, BiaxialCell
+from refdem.campaigns.sweep_file import sweep_text
 
 SEEDS = (1, 2, 3)
 
@@ -164,15 +165,11 @@ EXPLICIT_FIELDS = ("particles", "elongation", "constriction", "monomers", "chara
 
 def campaign_toml(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> str:
     """The sweep file of the campaign, in priority order."""
-    from refdem.cli.figures import sweep_text
-
     return sweep_text(campaign_runs(base, seeds), "paper", COMMENTS, EXPLICIT_FIELDS)
 
 
 def protocol_study_toml(seeds=SEEDS) -> str:
     """The sweep file of the protocol study."""
-    from refdem.cli.figures import sweep_text
-
     return sweep_text(protocol_study_runs(seeds), "paper", STUDY_COMMENTS, EXPLICIT_FIELDS)
 
 

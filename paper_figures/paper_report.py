@@ -1,16 +1,21 @@
-"""``results.md`` and the paper-size figures of the paper campaign, from its finished runs.
+"""``results.md`` and the figures of the paper campaign (or the protocol study), from its finished runs.
 
-Reads ``OUT/runs/<variant>-seed<k>/summary.json`` and the compression CSVs of the runs of
-:func:`refdem.paper_figures.paper_campaign.campaign_runs` that have finished; runs nothing. A run
-that has not finished is listed as left, never estimated. Writes into ``OUT``:
+Reads ``OUT/runs/<variant>-<protocol>-seed<k>/summary.json`` and the compression CSVs of the
+runs that have finished; runs nothing. A run that has not finished is listed as left, never
+estimated; a run whose preparation missed an end criterion (compressed only because it was
+forced) is listed as excluded and enters no verdict. Writes into ``OUT``:
 
-- ``results.md``: per variant the mean ± sd over seeds of every measure
-  (:mod:`refdem.metrics`); per claim the ratio of means in every strength measure with its
-  95 % interval, the paper's value and the verdict; the fluctuation claims; whether the peak
-  coincides with the minimal volume; the runs left;
+- ``results.md``: the prepared packing of every run (end criteria, packing fraction,
+  coordination, rattlers, orientation order, fabric, height/width, wall stresses and rms
+  speed at the compression's first sample); the verdicts of every claim under every
+  preparation protocol side by side, in both strengths of :data:`STRENGTH_MEASURES`; per
+  protocol and variant the mean ± sd over seeds of every measure (:mod:`refdem.metrics`);
+  per protocol and claim the ratio of means in every measure with its 95 % interval; the
+  fluctuation claims; whether the peak coincides with the minimal volume; the runs left;
 - ``fig7_elongation.png``, ``fig9_composite.png``, ``fig10_…``–``fig12_…``,
-  ``fig_y_quarter.png``: mean σ1 (aligned on the linear regime) and volume / initial volume
-  over the seeds, with the min–max band of the seeds.
+  ``fig_y_quarter.png`` (default protocol) and ``fig7_elongation_<protocol>.png``,
+  ``fig10_constriction_e1_<protocol>.png`` (the others): mean σ1 (aligned on the linear
+  regime) and volume / initial volume over the seeds, with the min–max band of the seeds.
 """
 
 from __future__ import annotations
@@ -18,20 +23,25 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parent.parent
+
 import numpy as np
 
 from refdem.paper_figures.biaxial_runs import is_finished, load_curve, write_png
-from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS, VARIANTS,
-                                                 campaign_runs, run_name)
+from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS,
+                                                 VARIANTS, campaign_runs, run_name)
+from refdem.biaxial.cell import PAPER_CELL
+from refdem.biaxial.evaluation import STRENGTHS
 from refdem.io import atomic_write_text, read_csv
 from refdem.metrics import (MEASURE_NAMES, growth_verdict, mean_interval, ratio_interval, verdict)
-from refdem.biaxial.summary import read_summary
+from refdem.biaxial.summary import in_verdicts, read_summary
 
-STRENGTH_MEASURES = ("peak_deviator", "peak_sigma1", "peak_friction_angle", "stiffness")
-"""The measures every claim's ratio is given in; the first is the primary one
-(``docs/results/paper/README.md`` says why)."""
+STRENGTH_MEASURES = (*STRENGTHS, "peak_sigma1", "peak_friction_angle", "stiffness")
+"""The measures every claim's ratio is given in; the first two are the strengths the verdicts
+are decided on (:data:`refdem.biaxial.evaluation.STRENGTHS`)."""
 
 UNITS = {"peak_sigma1": ("peak σ1 [N/m]", 1.0, ".4g"), "peak_deviator": ("peak q [N/m]", 1.0, ".4g"),
+         "residual_deviator": ("residual q [N/m]", 1.0, ".4g"),
          "peak_friction_angle": ("peak φ [°]", 1.0, ".2f"), "stiffness": ("stiffness [N/m]", 1.0, ".3g"),
          "strain_at_peak": ("ε1 at peak q [%]", 100.0, ".2f"),
          "strain_at_min_volume": ("ε1 at min volume [%]", 100.0, ".2f"),
@@ -49,17 +59,21 @@ FABRIC_MEASURES = ("initial_fabric_a", "initial_fabric_tilt")
 (the compression axis), 0–90°. NaN for runs whose CSV has no fabric columns."""
 
 
-def collect(out_dir: str | Path, runs: dict) -> dict:
-    """``{"measures": variant -> measure -> (S,) per seed (NaN where not finished),
-    "finished": variant -> seeds, "left": run names, "folders": variant -> seed -> Path,
-    "base": the first run's cell, "stopped": run name -> (strain reached, reason)}``."""
+def collect(out_dir: str | Path, runs: dict, protocol: str) -> dict:
+    """The finished runs of ``runs`` prepared by ``protocol``: ``{"measures": variant ->
+    measure -> (S,) per seed (NaN where not finished or excluded), "finished": variant ->
+    seeds, "left": run names, "excluded": run names, "folders": variant -> seed -> Path,
+    "summaries": run name -> summary, "base": the first run's cell, "stopped": run name ->
+    (strain reached, reason)}``."""
     out_dir = Path(out_dir)
-    measures, finished, folders, left, stopped = {}, {}, {}, [], {}
+    measures, finished, folders, left, excluded, stopped, summaries = {}, {}, {}, [], [], {}, {}
+    present = {variant_name for variant_name in VARIANTS
+               if any(run_name(variant_name, seed, protocol) in runs for seed in SEEDS)}
     for variant_name in VARIANTS:
         values = {name: np.full(len(SEEDS), math.nan) for name in (*MEASURE_NAMES, *FABRIC_MEASURES)}
         finished[variant_name], folders[variant_name] = [], {}
         for position, seed in enumerate(SEEDS):
-            name = run_name(variant_name, seed)
+            name = run_name(variant_name, seed, protocol)
             if name not in runs:
                 continue
             folder = out_dir / "runs" / name
@@ -67,22 +81,31 @@ def collect(out_dir: str | Path, runs: dict) -> dict:
             if summary is None or not is_finished(runs[name], folder):
                 left.append(name)
                 continue
+            summaries[name] = summary
+            if not in_verdicts(summary):
+                excluded.append(name)
+                continue
             if summary["compression"]["stopped"]:
                 stopped[name] = (summary["compression"]["final_strain"], summary["compression"]["stopped"])
             finished[variant_name].append(seed)
             folders[variant_name][seed] = folder
             for measure in MEASURE_NAMES:
                 values[measure][position] = summary["measures"][measure]
-            columns = read_csv(folder / "compression" / "timeseries.csv")
-            if "fabric_a" in columns:
-                values["initial_fabric_a"][position] = columns["fabric_a"][0]
-                values["initial_fabric_tilt"][position] = abs(columns["fabric_direction"][0] - 90.0)
+            packing = summary["preparation"]["packing"]
+            values["initial_fabric_a"][position] = packing["fabric_a"]
+            values["initial_fabric_tilt"][position] = abs(packing["fabric_direction"] - 90.0)
         measures[variant_name] = values
-    base = next(iter(runs.values()))
     order = list(runs)
     left.sort(key=order.index)  # priority order
-    return {"measures": measures, "finished": finished, "left": left, "folders": folders, "base": base,
-            "stopped": stopped}
+    base = next((cell for name, cell in runs.items() if cell.preparation == protocol), next(iter(runs.values())))
+    return {"measures": measures, "finished": finished, "left": left, "excluded": excluded, "folders": folders,
+            "summaries": summaries, "base": base, "stopped": stopped, "protocol": protocol, "present": present}
+
+
+def protocols_of(runs: dict) -> list[str]:
+    """The preparation protocols of ``runs``, the default first."""
+    present = {cell.preparation for cell in runs.values()}
+    return sorted(present, key=lambda protocol: (protocol != PAPER_CELL.preparation, protocol))
 
 
 def _mean_sd(values: np.ndarray, scale: float, digits: str) -> str:
@@ -109,6 +132,8 @@ def claim_rows(data: dict) -> list[tuple]:
     rows = []
     measures = data["measures"]
     for claim in CLAIMS:
+        if not {claim.numerator, claim.denominator} <= data["present"]:
+            continue
         for measure in STRENGTH_MEASURES:
             interval = ratio_interval(measures[claim.numerator][measure], measures[claim.denominator][measure])
             if claim.growth:
@@ -127,27 +152,63 @@ def fluctuation_rows(data: dict) -> list[tuple]:
     """(claim, interval, verdict) of every fluctuation claim (sd of σ1 after the peak)."""
     rows = []
     for claim in FLUCTUATION_CLAIMS:
+        if not {claim.numerator, claim.denominator} <= data["present"]:
+            continue
         interval = ratio_interval(data["measures"][claim.numerator]["fluctuation"],
                                   data["measures"][claim.denominator]["fluctuation"])
         rows.append((claim, interval, growth_verdict(interval)))
     return rows
 
 
-def markdown(data: dict) -> str:
-    """The text of ``results.md``."""
-    cell = data["base"]
-    lines = [
-        "# The paper campaign: measured results", "",
-        f"Cells: {cell.particles} particles, lid {cell.lid_speed} m/s to {100 * cell.max_strain:g} % strain, "
-        f"σ3 = {cell.side_pressure:g} N/m, dt = T·{cell.dt_fraction:g}, {cell.gear_values}-value Gear, "
-        f"preparation \"{cell.preparation}\", seeds {list(SEEDS)} (`examples/sweep_paper.toml`). "
-        "Primary strength measure: the peak deviator q = σ1 − σ3 (`README.md` says why); every other "
-        "measure is reported too. Definitions: `docs/biaxial.md` (evaluation).", "",
-        "Rebuilt from the finished runs by `refdem figures --paper --out docs/results/paper`; the runs are "
-        "made (resumably, in priority order) by "
-        "`refdem sweep examples/sweep_paper.toml --out docs/results/paper --engine compiled`.", "",
-        "## Per variant: mean ± sd over the finished seeds", "",
-    ]
+def verdict_text(outcome) -> str:
+    return str(outcome) if outcome is not None else "undecided (alternative not measured yet)"
+
+
+PACKING_HEADINGS = (("held", "criteria held"), ("packing_fraction", "φ"), ("coordination", "Z"),
+                    ("rattler_fraction", "rattlers"), ("orientation_order", "⟨cos 2θ⟩"), ("fabric_a", "fabric a"),
+                    ("fabric_direction", "fabric direction [°]"), ("aspect", "h/w"), ("sigma1", "σ1 [N/m]"),
+                    ("sigma3_left", "σ3 left [N/m]"), ("sigma3_right", "σ3 right [N/m]"),
+                    ("rms_speed", "rms speed [m/s]"), ("unbalanced_force", "unbalanced force"),
+                    ("time", "preparation [s]"), ("cpu_seconds", "CPU [s]"))
+"""Columns of the prepared-packing table: summary field -> heading."""
+PACKING_FORMATS = {"packing_fraction": ".4f", "sigma1": ".5g", "sigma3_left": ".5g", "sigma3_right": ".5g",
+                   "aspect": ".3f", "fabric_direction": ".0f", "time": ".3f", "cpu_seconds": ".0f"}
+
+
+def packing_rows(summaries: dict) -> list[str]:
+    """The prepared-packing table: one row per run (its compression's first sample)."""
+    lines = ["| run | " + " | ".join(heading for _, heading in PACKING_HEADINGS) + " | picture |",
+             "|---|" + "---|" * (len(PACKING_HEADINGS) + 1)]
+    for name, summary in summaries.items():
+        preparation = summary["preparation"]
+        values = {**preparation["packing"], "held": "yes" if preparation["held"] else
+                  "no: " + ", ".join(key for key, value in preparation["criteria"].items() if not value["held"]),
+                  "time": preparation["time"], "cpu_seconds": preparation["cpu_seconds"]}
+        cells = [values[key] if isinstance(values[key], str) else format(values[key], PACKING_FORMATS.get(key, ".3g"))
+                 for key, _ in PACKING_HEADINGS]
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | [png](runs/{name}/prepared.png) |")
+    return lines
+
+
+def side_by_side(datasets: list[dict]) -> list[str]:
+    """The verdict of every claim in both strengths, one column per protocol."""
+    lines = ["| claim | strength | paper | " + " | ".join(data["protocol"] for data in datasets) + " |",
+             "|---|---|---|" + "---|" * len(datasets)]
+    found = [{(claim.text, measure): (paper, interval, outcome)
+              for claim, measure, interval, paper, outcome in claim_rows(data) if measure in STRENGTHS}
+             for data in datasets]
+    keys = list(dict.fromkeys(key for rows in found for key in rows))
+    for text, measure in keys:
+        paper = next(rows[(text, measure)][0] for rows in found if (text, measure) in rows)
+        cells = [f"{interval_text(rows[(text, measure)][1])}: {verdict_text(rows[(text, measure)][2])}"
+                 if (text, measure) in rows else "–" for rows in found]
+        lines.append(f"| {text} | {STRENGTHS[measure]} | {paper} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def protocol_section(data: dict) -> list[str]:
+    """Every measure and claim of the runs of one protocol."""
+    lines = [f"## Preparation \"{data['protocol']}\"", "", "### Per variant: mean ± sd over the finished seeds", ""]
     columns = [*MEASURE_NAMES, *FABRIC_MEASURES]
     lines.append("| variant | seeds | " + " | ".join(UNITS[name][0] for name in columns) + " |")
     lines.append("|---|---|" + "---|" * len(columns))
@@ -158,33 +219,60 @@ def markdown(data: dict) -> str:
         cells = [_mean_sd(values[name], UNITS[name][1], UNITS[name][2]) for name in columns]
         lines.append(f"| {variant_name} | {','.join(map(str, seeds))} | " + " | ".join(cells) + " |")
     lines += ["", "A strain at peak of “–” or a missing seed in it: q was largest at the run's last sample "
-              "(no peak within the run; the peaks are then lower bounds).", "",
-              "## Claims: ratio of means with its 95 % interval (delta method, paired seeds)", "",
+              "(no peak within the run; the peaks are then lower bounds). Residual q of “–”: the run stopped "
+              "before 10 % strain.", "",
+              "### Claims: ratio of means with its 95 % interval (delta method, paired seeds)", "",
               "| claim | measure | measured | paper | verdict |", "|---|---|---|---|---|"]
     for claim, measure, interval, paper, outcome in claim_rows(data):
-        label = UNITS[measure][0].split(" [")[0] + (" (primary)" if measure == STRENGTH_MEASURES[0] else "")
-        lines.append(f"| {claim.text} | {label} | {interval_text(interval)} | {paper} | "
-                     f"{outcome if outcome is not None else 'undecided (alternative not measured yet)'} |")
-    lines += ["", "Verdicts: *reproduced* — the paper's value is inside the interval and the competing value "
-              "(1, no effect; for Y/4 the effect ×1.5 at Y; for the monomer length the measured solid Y / solid 2Y "
-              "ratio) outside; *not reproduced* — the paper's value is outside; *undecided* — both inside, with the "
-              "seeds that would decide at the observed spread. For “> 1” claims the interval must lie above 1.", "",
-              "## Fluctuations (sd of σ1 about its running mean after the peak)", "",
+        label = UNITS[measure][0].split(" [")[0] + (" (strength)" if measure in STRENGTHS else "")
+        lines.append(f"| {claim.text} | {label} | {interval_text(interval)} | {paper} | {verdict_text(outcome)} |")
+    lines += ["", "### Fluctuations (sd of σ1 about its running mean after the peak)", "",
               "| claim | measured | verdict |", "|---|---|---|"]
     for claim, interval, outcome in fluctuation_rows(data):
         lines.append(f"| {claim.text} | {interval_text(interval)} | {outcome} |")
     interval, peak_outcome = peak_at_minimal_volume(data)
-    lines += ["", "## Peak strength at minimal volume", "",
+    lines += ["", "### Peak strength at minimal volume", "",
               f"ε1 at peak q − ε1 at minimal volume over every finished run with both inside the run: "
               f"{interval_text(interval, '.2f', prefix='', unit='runs')} % strain — {peak_outcome}.", "",
-              "## Runs that stopped before 10 % strain", ""]
+              "### Runs that stopped before 10 % strain", ""]
     if data["stopped"]:
-        lines += [f"- {name}: at ε1 = {100 * strain:.2f} % ({reason}); its measures cover what it reached."
-                  for name, (strain, reason) in data["stopped"].items()]
+        lines += [f"- {name}: at ε1 = {100 * strain:.2f} % ({reason}); its measures cover what it reached, and it "
+                  "has no residual strength." for name, (strain, reason) in data["stopped"].items()]
     else:
         lines.append("None.")
-    lines += ["", "## Runs left", ""]
-    lines.append(", ".join(data["left"]) if data["left"] else "None: every run of the campaign has finished.")
+    return lines + [""]
+
+
+def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) -> str:
+    """The text of ``results.md`` from the datasets of :func:`collect`, one per protocol."""
+    cell = datasets[0]["base"]
+    summaries = {name: summary for data in datasets for name, summary in data["summaries"].items()}
+    excluded = [name for data in datasets for name in data["excluded"]]
+    left = [name for data in datasets for name in data["left"]]
+    lines = [
+        f"# {title}", "",
+        f"Cells: {cell.particles} particles, lid {cell.lid_speed} m/s to {100 * cell.max_strain:g} % strain, "
+        f"σ3 = {cell.side_pressure:g} N/m, dt = T·{cell.dt_fraction:g}, {cell.gear_values}-value Gear, "
+        f"seeds {list(SEEDS)}, preparation protocols {', '.join(data['protocol'] for data in datasets)} "
+        f"(`{sweep_file}`; protocols and end criteria: `docs/biaxial.md` §3). Strengths: "
+        + " and ".join(STRENGTHS.values()) + "; every other measure is reported too (`docs/biaxial.md` §5).", "",
+        f"Rebuilt from the finished runs by `refdem sweep {sweep_file} --out {out_dir} --report-only`; the runs "
+        f"are made (resumably, in priority order) by `refdem sweep {sweep_file} --out {out_dir} --engine compiled`.",
+        "",
+        f"{len(summaries)} runs finished; {len(excluded)} excluded from every verdict because their preparation "
+        "missed an end criterion" + (f" ({', '.join(excluded)})" if excluded else "") + f"; {len(left)} left.", "",
+        "## Verdicts per preparation", "", *side_by_side(datasets), "",
+        "Verdicts: *reproduced* — the paper's value is inside the 95 % interval and the competing value "
+        "(1, no effect; for Y/4 the effect ×1.5 at Y; for the monomer length the measured solid Y / solid 2Y "
+        "ratio) outside; *not reproduced* — the paper's value is outside; *undecided* — both inside. For “> 1” "
+        "claims the interval must lie above 1.", "",
+        "## The prepared packings (first sample of each compression)", "", *packing_rows(summaries), "",
+        "⟨cos 2θ⟩: orientation order of the particles' long axes (+1 lying, −1 upright); fabric a and its "
+        "direction: the contact-normal anisotropy and its major axis from the horizontal.", "",
+    ]
+    for data in datasets:
+        lines += protocol_section(data)
+    lines += ["## Runs left", "", ", ".join(left) if left else "None: every run has finished."]
     return "\n".join(lines) + "\n"
 
 
@@ -213,10 +301,10 @@ def attribute_of(curve, attribute: str) -> np.ndarray:
     return curve.sigma1 if attribute == "sigma1" else curve.volume / curve.volume[0]
 
 
-def write_figures(data: dict, out_dir: Path) -> list[Path]:
-    """The figures of :data:`FIGURES` that have at least one finished run."""
+def write_figures(data: dict, out_dir: Path, suffix: str = "", figures: dict = FIGURES) -> list[Path]:
+    """The figures of ``figures`` that have at least one finished run, named ``<stem><suffix>.png``."""
     written = []
-    for stem, (title, variant_names) in FIGURES.items():
+    for stem, (title, variant_names) in figures.items():
         shown = {name: [load_curve(folder) for folder in data["folders"][name].values()]
                  for name in variant_names if data["folders"][name]}
         if not shown:
@@ -236,19 +324,36 @@ def write_figures(data: dict, out_dir: Path) -> list[Path]:
             axes[1].set_ylabel("cell volume / initial volume")
             axes[1].set_xlabel("strain ε1 [%] (aligned on the linear regime); band: min–max over seeds")
 
-        written.append(write_png(out_dir / f"{stem}.png", draw, 2, title))
+        written.append(write_png(out_dir / f"{stem}{suffix}.png", draw, 2, f"{title} ({data['protocol']} preparation)"))
     return written
 
 
-def write(out_dir: str | Path, runs: dict | None = None) -> list[Path]:
+FIRST_FIGURES = {stem: FIGURES[stem] for stem in ("fig7_elongation", "fig10_constriction_e1")}
+"""The figures of the first claims, drawn for every protocol."""
+
+
+TITLES = {"sweep_paper": "The paper campaign: measured results",
+          "sweep_protocols": "The protocol study: the first claims under both preparations, 400 particles"}
+"""Title of ``results.md`` by the stem of the sweep file."""
+
+
+def write(out_dir: str | Path, runs: dict | None = None, sweep_file: str = "examples/sweep_paper.toml") -> list[Path]:
     """Write ``results.md`` and the figures from the finished runs in ``out_dir/runs``.
 
     Parameters
     ----------
     runs : dict, optional
         Run name -> cell; default :func:`campaign_runs` (the paper campaign).
+    sweep_file : str
+        The sweep file that makes the runs (named in ``results.md``).
     """
     out_dir = Path(out_dir)
-    data = collect(out_dir, campaign_runs() if runs is None else runs)
-    table = atomic_write_text(out_dir / "results.md", markdown(data))
-    return [table, *write_figures(data, out_dir)]
+    title = TITLES.get(Path(sweep_file).stem, f"Results of {sweep_file}")
+    runs = campaign_runs() if runs is None else runs
+    datasets = [collect(out_dir, runs, protocol) for protocol in protocols_of(runs)]
+    relative = out_dir.resolve().relative_to(ROOT) if out_dir.resolve().is_relative_to(ROOT) else out_dir
+    table = atomic_write_text(out_dir / "results.md", markdown(datasets, title, sweep_file, str(relative)))
+    written = [table, *write_figures(datasets[0], out_dir)]
+    for data in datasets[1:]:
+        written += write_figures(data, out_dir, f"_{data['protocol']}", FIRST_FIGURES)
+    return written

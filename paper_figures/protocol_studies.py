@@ -1,13 +1,10 @@
-"""The two protocol studies behind the campaign's settings, as ``results.md`` tables.
+"""The accuracy study behind the campaign's settings, as a ``results.md`` table.
 
-- ``preparation`` (``examples/sweep_preparation.toml``): the servo preparation against the
-  frictionless one — packing fraction and coordination at the end of the preparation, and
-  the peak deviator — per run and per preparation (mean over seeds);
-- ``accuracy`` (``examples/sweep_accuracy.toml``): peak q and its strain against dt, the
-  Gear order and the tangential damping, with each run's wall and CPU time and the
-  difference from the most accurate run (smallest dt, most Gear values, same damping).
+``accuracy`` (``examples/sweep_accuracy.toml``): peak q and its strain against dt, the Gear
+order and the tangential damping, with each run's wall and CPU time and the difference from
+the most accurate run (smallest dt, most Gear values, same damping).
 
-Both read the ``summary.json`` of the finished runs in ``OUT/runs/<name>`` and list the
+It reads the ``summary.json`` of the finished runs in ``OUT/runs/<name>`` and list the
 others as left; they run nothing.
 """
 
@@ -22,12 +19,8 @@ from refdem.paper_figures.biaxial_runs import is_finished
 from refdem.io import atomic_write_text
 from refdem.biaxial.summary import read_summary
 
-COMMANDS = {
-    "preparation": "refdem sweep examples/sweep_preparation.toml --out docs/results/preparation",
-    "accuracy": "refdem sweep examples/sweep_accuracy.toml --out docs/results/accuracy",
-}
-TITLES = {"preparation": "Preparation: servo against frictionless settling",
-          "accuracy": "What accuracy costs: dt, Gear order and tangential damping"}
+COMMANDS = {"accuracy": "refdem sweep examples/sweep_accuracy.toml --out docs/results/accuracy"}
+TITLES = {"accuracy": "What accuracy costs: dt, Gear order and tangential damping"}
 
 
 def finished_summaries(runs: dict, out_dir: Path) -> tuple[dict, list]:
@@ -53,31 +46,6 @@ def _peak_strain(measures: dict) -> str:
     return _number(measures["strain_at_peak"], ".2f", 100.0)
 
 
-def preparation_table(done: dict) -> list[str]:
-    lines = ["| run | preparation | seed | settled | preparation time [s] | packing fraction | coordination | "
-             "peak q [N/m] | ε1 at peak q [%] | ε1 at min volume [%] | stiffness [N/m] | wall / CPU [s] |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name, summary in done.items():
-        cell, measures, preparation = summary["cell"], summary["measures"], summary["preparation"]
-        seconds = (preparation["wall_seconds"] + summary["compression"]["wall_seconds"],
-                   preparation["cpu_seconds"] + summary["compression"]["cpu_seconds"])
-        lines.append(
-            f"| {name} | {cell['preparation']} | {cell['seed']} | {preparation['settled']} | "
-            f"{preparation['time']:.3f} | {measures['packing_fraction']:.4f} | {measures['coordination']:.3f} | "
-            f"{_number(measures['peak_deviator'], '.4g')} | {_peak_strain(measures)} | "
-            f"{_number(measures['strain_at_min_volume'], '.2f', 100.0)} | {_number(measures['stiffness'], '.3g')} | "
-            f"{seconds[0]:.0f} / {seconds[1]:.0f} |")
-    lines += ["", "Mean over seeds:", "", "| preparation | runs | packing fraction | coordination | peak q [N/m] |",
-              "|---|---|---|---|---|"]
-    for preparation in sorted({summary["cell"]["preparation"] for summary in done.values()}):
-        group = [summary["measures"] for summary in done.values() if summary["cell"]["preparation"] == preparation]
-        lines.append(f"| {preparation} | {len(group)} | "
-                     + " | ".join(_number(float(np.nanmean([measures[key] for measures in group])), digits)
-                                  for key, digits in (("packing_fraction", ".4f"), ("coordination", ".3f"),
-                                                      ("peak_deviator", ".4g"))) + " |")
-    return lines
-
-
 def accuracy_table(done: dict) -> list[str]:
     lines = ["| run | dt / T | Gear values | η_t | peak q [N/m] | Δ peak q [%] | ε1 at peak q [%] | peak σ1 [N/m] | "
              "σ3 mean [N/m] | steps (preparation + compression) | wall / CPU [s] |",
@@ -97,7 +65,7 @@ def accuracy_table(done: dict) -> list[str]:
             f"{seconds[0]:.0f} / {seconds[1]:.0f} |")
     lines += ["", "Δ peak q: relative to the undamped run with the smallest dt and the most Gear values. Every "
               "run prepares its own packing with its own dt, so Δ includes the change of the packing; compare "
-              "it with the seed-to-seed spread of the preparation study."]
+              "it with the seed-to-seed spread of the protocol study (`docs/results/protocols/results.md`)."]
     for name, summary in done.items():
         cell = summary["cell"]
         if cell["tangential_damping"] == 0:
@@ -129,7 +97,7 @@ def markdown(kind: str, runs: dict, out_dir: Path) -> str:
              f"    {COMMANDS[kind]} --engine compiled", "",
              "(any engine; the summary of each run names the one it used). Measures: `docs/biaxial.md`, "
              "evaluation.", ""]
-    lines += preparation_table(done) if kind == "preparation" else accuracy_table(done)
+    lines += accuracy_table(done)
     engines = sorted({summary["engine"] for summary in done.values()})
     lines += ["", f"Engines: {', '.join(engines) if engines else '–'}.", "", "## Runs left", "",
               ", ".join(left) if left else "None."]
@@ -137,7 +105,7 @@ def markdown(kind: str, runs: dict, out_dir: Path) -> str:
 
 
 def write(kind: str, runs: dict, out_dir: str | Path) -> list[Path]:
-    """Write ``out_dir/results.md`` of the study ``kind`` ("preparation" or "accuracy")."""
+    """Write ``out_dir/results.md`` of the study ``kind`` (``"accuracy"``)."""
     if kind not in COMMANDS:
         raise ValueError(f"study must be one of {', '.join(COMMANDS)}, got {kind!r}")
     out_dir = Path(out_dir)

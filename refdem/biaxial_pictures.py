@@ -13,7 +13,9 @@ Files (in the run folder ``DIR``; the recorder's data in ``DIR/compression``):
   start and at the peak (bars: share of contacts; line: share of the normal force);
 - ``force_distribution.png``: the distribution of f/⟨f⟩ at the start, peak and end;
 - ``compression.gif`` (with ``--animate``): particles coloured by Σ|f| (as in
-  :mod:`refdem.render`), the strain in the title.
+  :mod:`refdem.render`), the strain in the title;
+- ``prepared.png``: the prepared packing, particles coloured by the angle of their long axis,
+  the normal forces as lines, the packing record in the title.
 """
 
 from __future__ import annotations
@@ -238,7 +240,7 @@ def write_force_chains_png(pictures: dict[str, NetworkPicture], png_path: str | 
         draw_force_chains(picture, ax, largest, view)
         ax.set_title(f"{moment}: ε1 = {100 * picture.strain:.2f} %", fontsize=9)
     figure.suptitle(f"{title}: line width ∝ normal force (widest {largest:.3g} N)", fontsize=9)
-    return write_figure_png(png_path, figure)
+    return write_figure_png(png_path, figure, colours=64)
 
 
 ROSE_BINS = 36
@@ -337,3 +339,60 @@ def write_run_pictures(compression_folder: str | Path, out_dir: str | Path, titl
     if animate:
         written.append(write_compression_gif(compression_folder, out_dir / "compression.gif", title))
     return written
+
+
+ORIENTATION_COLOURS = "twilight"
+"""Cyclic colour map of the long axes' angle (mod 180°) in ``prepared.png``."""
+
+
+def write_prepared_png(simulation, png_path: str | Path, title: str, packing: dict, dpi: int = 90) -> Path:
+    """``prepared.png``: the prepared packing (the compression's first state ``simulation``),
+    particles coloured by the angle of their long axis, black lines the normal forces (width
+    ∝ force), the wall stresses and the packing record ``packing``
+    (:func:`refdem.biaxial.evaluation.packing_record`) in the title."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
+
+    network = contact_network(simulation)
+    picture = capture(simulation, network, 0.0)
+    model = simulation.model
+    angle = np.degrees(simulation.state.angle[model.monomer_body]) % 180.0
+    colours = ScalarMappable(Normalize(0.0, 180.0), ORIENTATION_COLOURS)
+    particles = [index for index, wall in enumerate(picture.monomer_is_wall) if not wall]
+    figure = Figure(figsize=(5.6, 5.4), layout="constrained")
+    ax = figure.subplots()
+    ax.add_collection(PolyCollection([picture.polygons[index] for index in particles],
+                                     facecolors=colours.to_rgba(angle[particles]), edgecolors="none"))
+    ax.add_collection(PolyCollection([polygon for polygon, wall in zip(picture.polygons, picture.monomer_is_wall)
+                                      if wall], facecolors=WALL_COLOUR, edgecolors="none"))
+    segments, force = _pair_lines(picture)
+    ax.add_collection(LineCollection(segments, linewidths=WIDEST_LINE * force / (force.max(initial=0.0) or 1.0),
+                                     colors="black", capstyle="round"))
+    lower, upper = _particle_bounds(picture)
+    margin = 0.05 * float(np.max(upper - lower))
+    ax.set_xlim(lower[0] - margin, upper[0] + margin)
+    ax.set_ylim(lower[1] - margin, upper[1] + margin)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    figure.colorbar(colours, ax=ax, shrink=0.6, label="long axis from the horizontal [°]")
+    ax.set_title(f"{title}\nφ {packing['packing_fraction']:.3f}, h/w {packing['aspect']:.3f}, "
+                 f"⟨cos 2θ⟩ {packing['orientation_order']:+.2f}, fabric a {packing['fabric_a']:.3f}, "
+                 f"Z {packing['coordination']:.2f}\nσ1 {packing['sigma1']:.0f}, σ3 {packing['sigma3_left']:.0f} / "
+                 f"{packing['sigma3_right']:.0f} N/m, rms speed {packing['rms_speed']:.1e} m/s", fontsize=8)
+    return write_figure_png(png_path, figure, dpi=dpi, colours=64)
+
+
+def write_prepared_picture(cell, folder: str | Path, engine: str | None = None) -> Path:
+    """``folder/prepared.png`` of the finished run of ``cell`` in ``folder`` (its
+    ``prepared.npz`` and ``summary.json``)."""
+    from refdem.biaxial.compression import compression_simulation
+    from refdem.biaxial.preparation import PREPARED, Prepared
+    from refdem.biaxial.summary import read_summary
+
+    folder = Path(folder)
+    simulation = compression_simulation(cell, Prepared.load(folder / PREPARED), engine)
+    return write_prepared_png(simulation, folder / "prepared.png", folder.name,
+                              read_summary(folder)["preparation"]["packing"])

@@ -11,7 +11,9 @@ this one to 1e-12 of the pair's scale.
 
 This module is the readable oracle: Sutherland–Hodgman clipping of P by the half-planes of
 Q, then a walk over the edges of the overlap polygon O attributing each edge to ∂P, ∂Q or
-both. It never imports ``refdem.overlap_batch`` at module level (that module imports this one).
+both. It is the bottom layer: it imports no other refdem module, and the kernels that follow
+its conventions (``refdem.overlap_batch``, whose ``overlap_many`` is the list API of many
+pairs, and ``refdem.compiled.overlap``) import it.
 """
 
 from __future__ import annotations
@@ -683,24 +685,3 @@ def overlap(polygon_p, polygon_q) -> Overlap:
         validate_convex_polygon(polygon_p, "polygon P"),
         validate_convex_polygon(polygon_q, "polygon Q"),
     )
-
-
-def overlap_many(polygons_p, polygons_q, with_points: bool = True):
-    """Overlaps of many pairs at once: forwards to :func:`refdem.overlap_batch.overlap_many`.
-
-    Parameters
-    ----------
-    polygons_p, polygons_q : sequence of array_like, each of shape (n_i, 2), or (B, n, 2)
-        Equal-length sequences of convex CCW polygons; pair b is (polygons_p[b],
-        polygons_q[b]). Equal vertex counts take the fast path (array validation and packing).
-    with_points : bool
-        Also compute the outline intersection points and the chord midpoint.
-
-    Returns
-    -------
-    refdem.overlap_batch.OverlapBatch
-        Batched fields with the pair index b as the leading axis (see ``refdem.overlap_batch``).
-    """
-    from refdem import overlap_batch
-
-    return overlap_batch.overlap_many(polygons_p, polygons_q, with_points=with_points)

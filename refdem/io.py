@@ -75,10 +75,12 @@ def read_csv(path: str | Path) -> dict[str, np.ndarray]:
     return columns
 
 
-def write_figure_png(path: str | Path, figure, dpi: int = 120) -> Path:
+def write_figure_png(path: str | Path, figure, dpi: int = 120, colours: int | None = None) -> Path:
     """Render a matplotlib ``Figure`` to PNG at ``path``, atomically (no pyplot state needed).
 
     Log axes are labelled at the powers of ten only (:func:`refdem.log_axes.label_decades`).
+    ``colours``: quantise to a palette of this many colours (a picture of many polygons then
+    takes a third of the bytes).
     """
     from refdem.log_axes import label_decades
 
@@ -86,6 +88,13 @@ def write_figure_png(path: str | Path, figure, dpi: int = 120) -> Path:
         label_decades(axes)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=dpi)
+    if colours is not None:
+        from PIL import Image
+
+        buffer.seek(0)
+        quantised = Image.open(buffer).convert("RGB").quantize(colours)
+        buffer = io.BytesIO()
+        quantised.save(buffer, format="png", optimize=True)
     return atomic_write_bytes(path, buffer.getvalue())
 
 

@@ -163,10 +163,15 @@ class Simulation:
         }
 
     def stored_elastic_energy(self) -> float:
-        """Elastic energy of the current overlaps [J]: Σ Y A² / (2 l L) = Σ F_el A / (2 L) over
-        the contacts, with A the overlap area, l the characteristic length and L = |∇A| the
-        chord length (docs/model.md#energy-ledger, eq. M9). Exact where l and L do not change
-        with the overlap (face-on squares); zero without contacts."""
+        """Elastic energy of the current overlaps [J] (docs/model.md#energy-ledger, eq. M17).
+
+        Σ Y A² / (2 l L) = Σ F_el A / (2 L) over the contacts, with A the overlap area, l the
+        characteristic length and L = |∇A| the chord length; zero without contacts, never
+        negative. It is the energy of the spring F_el = (Y L / l) δ, δ = A / L, so it is exact
+        where l and L do not change with the overlap; in the paper's law l follows the force
+        point, and for face-on squares (l = a − δ) it exceeds the work done against the force
+        by the fraction δ / (3a) + O(δ²).
+        """
         evaluation = self.contact_evaluation()
         contacts = evaluation.contacts
         if contacts is None or contacts.count == 0:

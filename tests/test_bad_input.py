@@ -36,13 +36,13 @@ EXAMPLE_FILES = sorted(EXAMPLES.glob("*.toml"))
 POSITIVE_KEYS = {
     "youngs_modulus", "density", "wall_density", "dt", "dt_fraction", "every", "rectangle", "dodecagon",
     "regular_polygon", "count", "columns", "spacing", "elongation", "base_radius", "particles", "monomers",
-    "lid_speed", "side_pressure", "max_strain", "output_every", "settle_speed", "max_settle_time",
+    "lid_speed", "side_pressure", "max_strain", "output_every", "max_settle_time",
     "servo_mass_factor", "tangential_stiffness", "damping_cap", "max_overlap_fraction",
 }
 """Keys whose values must be positive: zero and negative values are refused."""
 NON_NEGATIVE_KEYS = {
     "damping", "friction", "tangential_damping", "duration", "steps", "checkpoint_every", "constriction",
-    "seed", "pressure", "min_settle_time",
+    "seed", "pressure",
 }
 """Keys whose values must not be negative (zero allowed)."""
 INTEGER_KEYS = {"count", "columns", "seed", "monomers", "every", "checkpoint_every", "steps", "particles",
@@ -173,6 +173,8 @@ def consumers(monkeypatch):
         "run_cell", lambda cell, out_dir, **kwargs: runner.RunResult(Path(out_dir), [], 0, 0.0)))
     monkeypatch.setattr(biaxial_cli, "plot_stress_strain", recorder("plot", lambda csv, png, title: png))
     monkeypatch.setattr(biaxial_cli, "write_run_pictures", recorder("pictures", lambda *args: []))
+    monkeypatch.setattr(biaxial_cli, "write_prepared_picture", recorder("prepared picture",
+                                                                        lambda *args: Path("prepared.png")))
     monkeypatch.setattr(paper_figures.biaxial_runs, "run_variants", recorder("run_variants", lambda *args, **kwargs: {}))
     monkeypatch.setattr(figures_cli, "write_sweep_report", recorder("sweep_report", lambda *args: []))
     return calls

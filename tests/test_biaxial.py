@@ -1,11 +1,16 @@
-"""The biaxial cell: parameters, the two phase scenes, and the alignment of curves."""
+"""The biaxial cell: parameters, the stage scenes, the pipeline, and the alignment of curves."""
 
 import re
 
 import numpy as np
 import pytest
 
-from refdem.biaxial import BiaxialCell, cell_scene
+from refdem.biaxial.cell import LAYOUT, BiaxialCell
+from refdem.biaxial.compression import compression_setting, compression_simulation
+from refdem.biaxial.generation import generate
+from refdem.biaxial.pipeline import run_cell
+from refdem.biaxial.preparation import isotropic_stages, isotropic_start, prepare, relaxation
+from refdem.biaxial.scenes import cell_scene
 from refdem.metrics import align_on_linear_regime
 from refdem.model import build_model
 from refdem.simulation import Simulation
@@ -47,21 +52,33 @@ def test_bad_cells_are_refused_with_the_field_named(changes, message):
         BiaxialCell(**changes)
 
 
-def test_the_phases_differ_only_in_how_the_lid_moves():
+def test_the_compression_scene_differs_from_the_relaxation_only_in_how_the_lid_moves():
     cell = BiaxialCell(particles=9)
-    preparation = build_model(cell_scene(cell, "preparation"))
-    compression = build_model(cell_scene(cell, "compression"))
-    kinds = {body.name: body.kind for body in cell_scene(cell, "preparation").bodies[:4]}
+    box = isotropic_start(cell)
+    relaxed = cell_scene(cell, relaxation(cell).setting, box.particle_state, box.wall_position, box.wall_length)
+    compression = cell_scene(cell, compression_setting(cell), box.particle_state, box.wall_position, box.wall_length)
+    kinds = {body.name: body.kind for body in relaxed.bodies[:4]}
     assert kinds == {"floor": "fixed", "lid": "pressure", "left": "pressure", "right": "pressure"}
-    lid = cell_scene(cell, "compression").bodies[1]
-    assert lid.kind == "driven" and lid.velocity[1] == -cell.lid_speed
-    np.testing.assert_array_equal(preparation.mass, compression.mass)
-    assert preparation.servo.mass == pytest.approx(0.002 * preparation.mass[4:].sum(), rel=1e-15)
+    assert {body.name: body.kind for body in compression.bodies[:4]} == {**kinds, "lid": "driven"}
+    assert relaxed.effects == compression.effects
+    relaxation_model, compression_model = build_model(relaxed), build_model(compression)
+    np.testing.assert_array_equal(relaxation_model.mass, compression_model.mass)
+    assert compression_model.servo.mass == pytest.approx(0.002 * compression_model.mass[4:].sum(), rel=1e-15)
+
+
+def test_a_stage_without_gravity_lists_no_gravity_and_a_frictionless_one_has_mu_zero():
+    cell = BiaxialCell(particles=9)
+    box = isotropic_start(cell)
+    approach = isotropic_stages(cell)[0].setting
+    scene = cell_scene(cell, approach, box.particle_state, box.wall_position, box.wall_length)
+    assert "gravity" not in scene.effects and "pressure_servo" not in scene.effects
+    assert scene.contact.friction == 0.0
+    assert [body.kind for body in scene.bodies[:4]] == ["fixed", "driven", "driven", "driven"]
 
 
 def test_same_seed_gives_the_same_particle_areas_for_every_shape_variant():
     def areas(cell):
-        return np.array([body.template.area for body in cell_scene(cell, "preparation").bodies[4:]])
+        return np.array([template.area for template in generate(cell).templates])
 
     solid = areas(BiaxialCell(particles=12, elongation=1.0))
     elongated = areas(BiaxialCell(particles=12, elongation=1.8))
@@ -70,87 +87,54 @@ def test_same_seed_gives_the_same_particle_areas_for_every_shape_variant():
     np.testing.assert_allclose(constricted / solid, 0.8, rtol=1e-13)  # c-30 %: area × (1 − 2·0.3/3)
 
 
-class _StubState:
-    def __init__(self, speed, lid_force):
-        self.position = np.array([[0.0, 0.0], [0.0, 1.0], [-0.5, 0.5], [0.5, 0.5], [0.0, 0.5]])
-        self.velocity = np.array([[0.0, 0.0]] * 4 + [[speed, 0.0]])
-        self.body_force = np.array([[0.0, 0.0], [0.0, lid_force], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+TINY_CELL = BiaxialCell(particles=16, dt_fraction=0.1, output_every=20, max_settle_time=0.6, max_strain=0.003,
+                        lid_speed=0.05, servo_mass_factor=0.02)
+"""Sixteen particles prepared to every end criterion in about 0.4 s (7000 steps), then a 0.3 %
+compression: seconds. The servo mass is ten times the paper's factor: with the paper's, the
+servo of so light a cell oscillates from step to step (docs/biaxial.md §3)."""
 
 
-class _StubSimulation:
-    def __init__(self, speed, lid_force):
-        self.state = _StubState(speed, lid_force)
-        self.model = type("Model", (), {"free": np.array([4])})()
-
-
-@pytest.mark.parametrize(
-    "speed, lid_force, expected",
-    [(1e-4, 9e3, True), (1e-4, 1e3, False), (1e-1, 9e3, False)],  # inner width 1 - 0 = 1 m: sigma1 = force
-)
-def test_a_packing_is_prepared_only_at_rest_and_under_the_lid(speed, lid_force, expected):
-    from refdem.biaxial import is_settled
-
-    cell = BiaxialCell(particles=4, settle_speed=2e-3, side_pressure=1e4)
-    assert is_settled(_StubSimulation(speed, lid_force), cell, thickness=0.0) is expected
-
-
-TINY_CELL = BiaxialCell(particles=9, dt_fraction=0.1, output_every=20, min_settle_time=0.02, max_settle_time=0.06,
-                        max_strain=0.003, lid_speed=0.05)
-"""Nine particles, a 0.06 s preparation (about 1400 steps) and a 0.3 % compression: seconds."""
-
-
-def test_the_compression_starts_from_the_prepared_springs_and_nordsieck_vectors(tmp_path, monkeypatch):
-    from refdem import biaxial
-    from refdem.state import State
-
-    prepared = biaxial.prepare(TINY_CELL, tmp_path)
-    end_of_preparation = State.from_arrays({key[len("state_"):]: value for key, value in prepared.items()
-                                            if key.startswith("state_")})
+def test_the_compression_starts_from_the_prepared_springs_and_nordsieck_vectors(tmp_path):
+    prepared = prepare(TINY_CELL, tmp_path)
+    assert prepared.held, [str(criterion) for criterion in prepared.criteria]
+    end_of_preparation = prepared.handover.state
     assert np.count_nonzero(end_of_preparation.memory.spring) > 0  # live tangential springs to carry over
-    started = {}
-
-    def capture(simulation, *arguments, **options):
-        started["state"] = simulation.state
-        started["model"] = simulation.model
-
-    monkeypatch.setattr(biaxial, "run_with_output", capture)
-    biaxial.compress(TINY_CELL, tmp_path, prepared)
-    first = started["state"]
-    assert first.step == 0
+    simulation = compression_simulation(TINY_CELL, prepared)
+    first = simulation.state
+    assert first.step == 0 and first.time == 0.0
     np.testing.assert_array_equal(first.memory.keys, end_of_preparation.memory.keys)
     np.testing.assert_array_equal(first.memory.spring, end_of_preparation.memory.spring)
     np.testing.assert_array_equal(first.nordsieck, end_of_preparation.nordsieck)
     np.testing.assert_array_equal(first.position, end_of_preparation.position)
-    assert first.velocity[1].tolist() == [0.0, -TINY_CELL.lid_speed]  # only the lid's kind changed
-    side_walls = started["model"].servo.body.tolist()
-    assert side_walls == [2, 3]
+    assert first.velocity[LAYOUT.lid].tolist() == [0.0, -TINY_CELL.lid_speed]  # only the lid's kind changed
+    assert simulation.model.servo.body.tolist() == [LAYOUT.left, LAYOUT.right]
     np.testing.assert_array_equal(first.servo_speed, end_of_preparation.servo_speed[1:])  # servo order: lid, left, right
 
 
 def test_a_continued_compression_resumes_bit_for_bit(tmp_path, monkeypatch):
-    from refdem import biaxial
     from refdem.io import read_csv
     from refdem.runner import RunInterrupted
 
-    biaxial.run_cell(TINY_CELL, tmp_path / "whole")
+    run_cell(TINY_CELL, tmp_path / "whole")
     original_step = Simulation.step
     calls = {"count": 0}
 
     def interrupt_once(simulation):
-        if simulation.scene.source["phase"] == "compression" and simulation.state.step == 25 and not calls["count"]:
+        if simulation.scene.source["stage"]["name"] == "compression" and simulation.state.step == 25 \
+                and not calls["count"]:
             calls["count"] += 1
             raise KeyboardInterrupt
         original_step(simulation)
 
     monkeypatch.setattr(Simulation, "step", interrupt_once)
     with pytest.raises(RunInterrupted):
-        biaxial.run_cell(TINY_CELL, tmp_path / "parts")
-    biaxial.run_cell(TINY_CELL, tmp_path / "parts")
+        run_cell(TINY_CELL, tmp_path / "parts")
+    run_cell(TINY_CELL, tmp_path / "parts")
     assert calls["count"] == 1
-    for phase in ("preparation", "compression"):
-        whole = (tmp_path / "whole" / phase / "timeseries.csv").read_text()
-        assert (tmp_path / "parts" / phase / "timeseries.csv").read_text() == whole, phase
-    preparation = read_csv(tmp_path / "whole" / "preparation" / "timeseries.csv")
+    for stage in ("preparation/approach", "preparation/compaction", "preparation/relaxation", "compression"):
+        whole = (tmp_path / "whole" / stage / "timeseries.csv").read_text()
+        assert (tmp_path / "parts" / stage / "timeseries.csv").read_text() == whole, stage
+    preparation = read_csv(tmp_path / "whole" / "preparation" / "relaxation" / "timeseries.csv")
     compression = read_csv(tmp_path / "whole" / "compression" / "timeseries.csv")
     # the first compression row is the last prepared state: same lid force, same friction ledger
     assert compression["lid_fy"][0] == preparation["lid_fy"][-1]
@@ -158,11 +142,11 @@ def test_a_continued_compression_resumes_bit_for_bit(tmp_path, monkeypatch):
 
 
 def test_the_run_summary_reports_the_side_stress_and_every_measure(tmp_path):
-    from refdem import biaxial, metrics
+    from refdem import metrics
     from refdem.io import read_csv
-    from refdem.run_summary import read_summary
+    from refdem.biaxial.summary import read_summary
 
-    biaxial.run_cell(TINY_CELL, tmp_path)
+    run_cell(TINY_CELL, tmp_path)
     summary = read_summary(tmp_path)
     compression = read_csv(tmp_path / "compression" / "timeseries.csv")
     both_walls = np.concatenate([compression["sigma3_left"], compression["sigma3_right"]])
@@ -173,11 +157,16 @@ def test_the_run_summary_reports_the_side_stress_and_every_measure(tmp_path):
     assert set(metrics.MEASURE_NAMES) <= set(measures)
     assert measures["peak_deviator"] == pytest.approx(
         np.max(compression["sigma1"] - 0.5 * (compression["sigma3_left"] + compression["sigma3_right"])), rel=1e-12)
-    areas = sum(body.template.area for body in cell_scene(TINY_CELL, "preparation").bodies[4:])
-    preparation = read_csv(tmp_path / "preparation" / "timeseries.csv")
-    assert summary["preparation"]["packing_fraction"] == pytest.approx(
+    areas = sum(template.area for template in generate(TINY_CELL).templates)
+    preparation = read_csv(tmp_path / "preparation" / "relaxation" / "timeseries.csv")
+    packing = summary["preparation"]["packing"]
+    assert packing["packing_fraction"] == pytest.approx(
         areas / (preparation["width"][-1] * preparation["height"][-1]), rel=1e-9)
-    assert summary["preparation"]["coordination"] == pytest.approx(preparation["coordination"][-1], rel=1e-12)
+    assert packing["coordination"] == preparation["Z"][-1]
+    assert packing["orientation_order"] == preparation["orientation_order"][-1]
+    assert summary["preparation"]["held"] is True and summary["preparation"]["forced"] is False
+    assert set(summary["preparation"]["criteria"]) == {"sigma1", "sigma3_left", "sigma3_right", "rms_speed",
+                                                       "unbalanced_force", "aspect", "friction_time"}
     assert summary["compression"]["steps"] == compression["step"][-1]
     if summary["engine"] == "compiled":
         from refdem.compiled.machine_code import sources_digest
@@ -188,20 +177,19 @@ def test_the_run_summary_reports_the_side_stress_and_every_measure(tmp_path):
 
 
 def test_a_compression_that_stops_leaves_a_summary_of_what_it_reached(tmp_path, monkeypatch):
-    from refdem import biaxial
-    from refdem.run_summary import read_summary
+    from refdem.biaxial.summary import read_summary
     from refdem.simulation import SimulationError
 
     original_step = Simulation.step
 
     def stop_at_step_30(simulation):
-        if simulation.scene.source["phase"] == "compression" and simulation.state.step == 30:
+        if simulation.scene.source["stage"]["name"] == "compression" and simulation.state.step == 30:
             raise SimulationError("step 31: runaway overlap between bodies 'p1' and 'p2'", 31)
         original_step(simulation)
 
     monkeypatch.setattr(Simulation, "step", stop_at_step_30)
     with pytest.raises(SimulationError):
-        biaxial.run_cell(TINY_CELL, tmp_path)
+        run_cell(TINY_CELL, tmp_path)
     summary = read_summary(tmp_path)
     assert summary["compression"]["stopped"].startswith("step 31: runaway overlap")
     assert summary["compression"]["steps"] == 20  # the last sample written (every 20 steps)

@@ -10,8 +10,9 @@ import pytest
 
 from refdem.biaxial_pictures import load_moments
 from refdem.cli import main
-from refdem.biaxial import compression_simulation
-from refdem.cli.biaxial import cell_from_table
+from refdem.biaxial.compression import compression_simulation
+from refdem.biaxial.preparation import PREPARED, Prepared
+from refdem.biaxial.cell import cell_from_table
 from refdem.io import load_npz, read_csv
 from refdem.scene import read_toml
 from refdem.simulation import preferred_engine
@@ -31,11 +32,11 @@ max_strain = 0.004
 lid_speed = 0.025
 dt_fraction = 0.1
 output_every = 100
-min_settle_time = 0.05
 max_settle_time = 0.15
-settle_speed = 0.01
 """
-"""Nine particles, a short preparation, a coarse step: seconds, not minutes."""
+"""Nine particles, a short preparation, a coarse step: seconds, not minutes. The preparation
+misses its end criteria (nine particles do not come to rest under the servo in 0.15 s), so the
+run is forced: these tests read the pictures, not the physics."""
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +45,7 @@ def tiny_run(tmp_path_factory):
     (folder / "cell.toml").write_text(TINY_CELL)
     out_dir = folder / "run"
     assert main(["run", str(folder / "cell.toml"), "--out", str(out_dir), "--vtk-every", "400", "--animate",
-                 "--quiet"]) == 0
+                 "--force-compression", "--quiet"]) == 0
     return out_dir
 
 
@@ -96,7 +97,7 @@ def test_the_paraview_series_of_the_compression(tiny_run):
     reader.SetFileName(str(folder / f"contacts_{steps[0]:08d}.vtp"))
     reader.Update()
     cell = cell_from_table(read_toml(tiny_run.parent / "cell.toml")["biaxial_cell"])
-    simulation = compression_simulation(cell, load_npz(tiny_run / "prepared.npz"), preferred_engine())
+    simulation = compression_simulation(cell, Prepared.load(tiny_run / PREPARED), preferred_engine())
     contacts = simulation.contact_evaluation().contacts
     body_pairs = set(zip(simulation.model.monomer_body[contacts.first].tolist(),
                          simulation.model.monomer_body[contacts.second].tolist()))

@@ -20,7 +20,7 @@ import refdem.paper_figures.sweep_report
 import refdem.verification.accuracy_cost
 import refdem.verification.suite
 from refdem import paper_figures, runner, verification
-from refdem.biaxial import QUICK_CELL, BiaxialCell
+from refdem.biaxial.cell import QUICK_CELL, BiaxialCell, cell_from_table
 from refdem.cli import biaxial as biaxial_cli
 from refdem.cli import figures as figures_cli
 from refdem.cli import build_parser, main
@@ -62,10 +62,11 @@ def recorders(monkeypatch):
     figure_modules = [figures_cli._figure_module(name) for name in figures_cli.FIGURE_MODULES]
     found = {
         "run_with_output": Recorder(run_with_output),
-        "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None, on_output=None:
-                             runner.RunResult(Path(out_dir), [], 0, 0.0)),
+        "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None, on_output=None,
+                             force_compression=False: runner.RunResult(Path(out_dir), [], 0, 0.0)),
         "plot_stress_strain": Recorder(lambda csv, png, title: png),
         "write_run_pictures": Recorder([]),
+        "write_prepared_picture": Recorder(Path("prepared.png")),
         "write_shape_figures": Recorder([]),
         "run_suite": Recorder([]),
         "run_study": Recorder("summary"),
@@ -77,6 +78,7 @@ def recorders(monkeypatch):
     monkeypatch.setattr(biaxial_cli, "run_cell", found["run_cell"])
     monkeypatch.setattr(biaxial_cli, "plot_stress_strain", found["plot_stress_strain"])
     monkeypatch.setattr(biaxial_cli, "write_run_pictures", found["write_run_pictures"])
+    monkeypatch.setattr(biaxial_cli, "write_prepared_picture", found["write_prepared_picture"])
     monkeypatch.setattr(paper_figures.shape_figures, "write_shape_figures", found["write_shape_figures"])
     monkeypatch.setattr(verification.suite, "run_suite", found["run_suite"])
     monkeypatch.setattr(verification.accuracy_cost, "run_study", found["run_study"])
@@ -126,7 +128,7 @@ def check_run_scene(recorders, tmp_path, capsys):
     simulation, *_ = scene_run(recorders, "--out", str(tmp_path))
     assert tuple(simulation.model.names) == ("left", "right")
     cell, *_ = biaxial_run(recorders, "--out", str(tmp_path), scene=CELL_FILE)
-    assert cell == biaxial_cli.cell_from_table(read_toml(CELL_FILE)["biaxial_cell"])
+    assert cell == cell_from_table(read_toml(CELL_FILE)["biaxial_cell"])
     assert biaxial_run(recorders, "--out", str(tmp_path))[0] == QUICK_CELL
     refused(["run", str(tmp_path / "missing.toml"), "--out", str(tmp_path)], "missing.toml", capsys)
 
@@ -182,6 +184,12 @@ def check_run_animate(recorders, tmp_path, capsys):
     refused(["run", SCENE, "--out", str(tmp_path), "--animate"], "--animate", capsys)
 
 
+def check_run_force_compression(recorders, tmp_path, capsys):
+    assert biaxial_run(recorders, "--out", str(tmp_path), "--force-compression")[2]["force_compression"] is True
+    assert biaxial_run(recorders, "--out", str(tmp_path))[2]["force_compression"] is False
+    refused(["run", SCENE, "--out", str(tmp_path), "--force-compression"], "--force-compression", capsys)
+
+
 def check_run_vtk_every(recorders, tmp_path, capsys):
     assert scene_run(recorders, "--out", str(tmp_path), "--vtk-every", "50")[3]["on_output"].every == 50
     assert scene_run(recorders, "--out", str(tmp_path))[3]["on_output"] is None
@@ -199,7 +207,7 @@ CELL_OPTION_VALUES = {
     "--seed": ("0", 0),
     "--max-strain": ("0.03", 0.03),
     "--lid-speed": ("0.02", 0.02),
-    "--preparation": ("frictionless", "frictionless"),
+    "--preparation": ("deposited", "deposited"),
 }
 """Each option of the biaxial cell: a value to give and the BiaxialCell field value it must set."""
 
@@ -350,6 +358,15 @@ def check_sweep_out(recorders, tmp_path, capsys, monkeypatch):
     assert sweep_call(recorders)[1] == Path("sweep-sweep-1")
 
 
+def check_sweep_report_only(recorders, tmp_path, capsys):
+    before = len(recorders["run_variants"].calls)
+    assert main(["sweep", "sweep-1.toml", "--out", str(tmp_path), "--report-only"]) == 0
+    assert len(recorders["run_variants"].calls) == before  # runs nothing
+    (_, written_dir, _), _ = recorders["sweep_write"].last
+    assert Path(written_dir) == tmp_path
+    refused(["sweep", "sweep-1.toml", "--report-only", "--workers", "2"], "--workers", capsys)
+
+
 def check_sweep_workers(recorders, tmp_path, capsys):
     assert sweep_call(recorders, "--out", str(tmp_path), "--workers", "3")[2] == 3
     refused(["sweep", "sweep-1.toml", "--workers", "3", "--scheduler", "tcp://host:8786"], "--workers", capsys)
@@ -410,6 +427,7 @@ CHECKS = {
     ("run", "--until"): check_run_until,
     ("run", "--quiet"): check_run_quiet,
     ("run", "--animate"): check_run_animate,
+    ("run", "--force-compression"): check_run_force_compression,
     ("run", "--vtk-every"): check_run_vtk_every,
     **{("run", option): cell_option_check(option) for option in CELL_OPTION_VALUES},
     ("run", "--paper"): check_run_paper,
@@ -430,6 +448,7 @@ CHECKS = {
     ("figures", "--engine"): check_figures_engine,
     ("sweep", "sweep"): check_sweep_sweep,
     ("sweep", "--out"): check_sweep_out,
+    ("sweep", "--report-only"): check_sweep_report_only,
     ("sweep", "--workers"): check_sweep_workers,
     ("sweep", "--scheduler"): check_sweep_scheduler,
     ("sweep", "--engine"): check_sweep_engine,

@@ -19,7 +19,9 @@ from hypothesis import strategies as st
 from conftest import random_convex_polygon
 from test_overlap_batch import CATALOGUE, RELATIVE, TRANSFORMS, tolerance_for, transformed_catalogue
 from test_engines_agree import BOX_WIDTH, pile
-from refdem.biaxial import BiaxialCell, cell_scene
+from refdem.biaxial.cell import BiaxialCell
+from refdem.biaxial.compression import compression_setting
+from refdem.biaxial.preparation import start_scene
 from refdem.packed_polygons import PackedPolygons
 from refdem.compiled.overlap import overlap_pairs
 from refdem.geometry import overlap, polygon_centroid
@@ -195,17 +197,17 @@ def test_the_trajectory_check_fails_for_a_modulus_wrong_by_one_part_in_a_billion
         run_side_by_side(Scene.from_dict(pile()), 200, 50, BOX_WIDTH)
 
 
-@pytest.mark.parametrize("phase", ["preparation", "compression"])
-def test_biaxial_cell_with_every_effect_agrees_over_2000_steps(phase):
+@pytest.mark.parametrize("stage", ["relaxation", "compression"])
+def test_biaxial_cell_with_every_effect_agrees_over_2000_steps(stage):
     cell = BiaxialCell(particles=100)
-    scene = cell_scene(cell, phase)
+    scene = start_scene(cell, compression_setting(cell) if stage == "compression" else None)
     assert scene.effects == {"gravity", "normal_elastic", "normal_damping", "friction", "walls", "pressure_servo"}
     assert run_side_by_side(scene, 2000, 100, 0.1) > 100
 
 
 def test_constricted_cluster_packing_agrees():
     cell = BiaxialCell(particles=100, constriction=0.3, monomers=4)
-    assert run_side_by_side(cell_scene(cell, "preparation"), 1000, 100, 0.1) > 50
+    assert run_side_by_side(start_scene(cell), 1000, 100, 0.1) > 50
 
 
 @pytest.mark.parametrize("options", [
@@ -230,7 +232,7 @@ def test_unlisted_contact_effects_cost_nothing():
 
 
 def test_runs_are_bit_identical_run_to_run():
-    scene = cell_scene(BiaxialCell(particles=60), "preparation")
+    scene = start_scene(BiaxialCell(particles=60))
     first, second = Simulation(scene, engine="compiled"), Simulation(scene, engine="compiled")
     first.run(steps=300)
     second.run(steps=300)
@@ -270,7 +272,7 @@ def test_results_do_not_depend_on_the_number_of_threads():
 
     from refdem.compiled.engine import set_threads
 
-    scene = cell_scene(BiaxialCell(particles=150), "preparation")
+    scene = start_scene(BiaxialCell(particles=150))
     states = []
     before = numba.get_num_threads()
     try:

@@ -1,8 +1,8 @@
 """One prepared packing compressed with several integrators (paper_figures/compression_integrators.py)."""
 
-from refdem.biaxial import BiaxialCell
+from refdem.biaxial.cell import BiaxialCell
 from refdem.paper_figures import compression_integrators
-from refdem.run_summary import read_summary
+from refdem.biaxial.summary import read_summary
 from test_sweep import TINY
 
 

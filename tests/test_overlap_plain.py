@@ -12,8 +12,7 @@ from hypothesis import strategies as st
 
 from conftest import polygon_pairs
 from exact_clip import exact_overlap
-from refdem import overlap_batch
-from refdem.geometry import Overlap, overlap, overlap_many, pair_scale, signed_area
+from refdem.geometry import Overlap, overlap, pair_scale, signed_area
 
 EPSILON = np.finfo(float).eps
 UNIT_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
@@ -503,14 +502,6 @@ def test_grazing_incidence(tilt, offset):
 def test_bad_input_is_named(polygon_p, polygon_q, message):
     with pytest.raises(ValueError, match=message):
         overlap(polygon_p, polygon_q)
-
-
-def test_overlap_many_forwards_to_batched_kernel():
-    polygons_q = [UNIT_SQUARE + [0.5, 0.25], UNIT_SQUARE + [3.0, 0.0]]
-    batch = overlap_many([UNIT_SQUARE, UNIT_SQUARE], polygons_q)
-    expected = overlap_batch.overlap_many([UNIT_SQUARE, UNIT_SQUARE], polygons_q)
-    assert np.array_equal(batch.area, expected.area)
-    assert batch.area[0] == pytest.approx(0.375, rel=1e-14)  # exact value, rounding only
 
 
 def test_exact_oracle_self_check():

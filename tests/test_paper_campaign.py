@@ -12,8 +12,9 @@ import pytest
 
 from refdem.paper_figures import paper_campaign, paper_report
 from refdem.cli import main
-from refdem.cli.figures import read_sweep
+from refdem.campaigns.sweep_file import read_sweep
 from refdem.io import write_csv
+from refdem.biaxial.evaluation import PACKING_COLUMNS
 from refdem.metrics import MEASURE_NAMES
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -28,34 +29,41 @@ def test_the_sweep_file_is_the_campaign_definition():
 
 def test_the_first_claims_come_first_for_every_seed():
     names = list(paper_campaign.campaign_runs())
-    first = [paper_campaign.run_name(variant, seed) for seed in paper_campaign.SEEDS
+    first = [paper_campaign.run_name(variant, seed, protocol) for seed in paper_campaign.SEEDS
+             for protocol in ("isotropic", "deposited")
              for variant in ("solid-e1.0", "solid-e1.4", "solid-e1.8", "c0-e1.0", "c30-e1.0")]
     assert names[:len(first)] == first
     cells = paper_campaign.campaign_runs()
     assert {cell.particles for cell in cells.values()} == {1400}
     assert {cell.max_strain for cell in cells.values()} == {0.1}
     assert {cell.lid_speed for cell in cells.values()} == {0.01}
-    quarter = cells["c30-e1.0-Y4-seed1"]
-    assert quarter.youngs_modulus == 2.5e6 and quarter.dt_fraction == cells["c30-e1.0-seed1"].dt_fraction / 2
+    quarter = cells["c30-e1.0-Y4-isotropic-seed1"]
+    assert quarter.youngs_modulus == 2.5e6 and quarter.dt_fraction == cells["c30-e1.0-isotropic-seed1"].dt_fraction / 2
+    assert cells["solid-e1.8-deposited-seed2"].preparation == "deposited"
 
 
-def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, stopped=None, fabric=None) -> None:
-    """A finished run: summary with known measures and a compression CSV with a humped curve
-    (with the contact-fabric columns when ``fabric`` = (a, direction in degrees) is given)."""
+def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, stopped=None, fabric=(0.1, 0.0),
+                  held=True) -> None:
+    """A finished run: summary with known measures, a prepared packing with the contact
+    fabric ``fabric`` = (a, direction in degrees), and a compression CSV with a humped curve."""
     strain = np.linspace(0.0, 0.1, 101)
     sigma3 = np.full_like(strain, 1e4)
     sigma1 = sigma3 + peak_deviator * np.minimum(strain / 0.03, 1.0) * np.exp(-np.maximum(strain - 0.03, 0) / 0.2)
     volume = 1.0 - 0.01 * strain + 0.2 * np.maximum(strain - 0.03, 0) ** 2
-    extra = {} if fabric is None else {"fabric_a": fabric[0], "fabric_direction": fabric[1]}
     write_csv(folder / "compression" / "timeseries.csv",
               [{"step": index, "strain": strain[index], "sigma1": sigma1[index], "sigma3_left": 1e4,
-                "sigma3_right": 1e4, "volume": volume[index], **extra} for index in range(len(strain))])
+                "sigma3_right": 1e4, "volume": volume[index]} for index in range(len(strain))])
     measures = {name: 1.0 for name in MEASURE_NAMES}
-    measures.update(peak_deviator=peak_deviator, peak_sigma1=peak_deviator + 1e4, fluctuation=fluctuation,
-                    strain_at_peak=0.03, strain_at_min_volume=0.03, peak_within_run=True)
+    measures.update(peak_deviator=peak_deviator, residual_deviator=0.5 * peak_deviator,
+                    peak_sigma1=peak_deviator + 1e4, fluctuation=fluctuation, strain_at_peak=0.03,
+                    strain_at_min_volume=0.03, peak_within_run=True)
     compression = {"stopped": stopped, "final_strain": 0.1}
+    packing = {name: 1.0 for name in PACKING_COLUMNS}
+    packing.update(fabric_a=fabric[0], fabric_direction=fabric[1])
+    preparation = {"held": held, "forced": not held, "packing": packing, "time": 0.5, "cpu_seconds": 10.0,
+                   "criteria": {"rms_speed": {"value": 5e-4, "limit": "<= 0.001 m/s", "held": held}}}
     (folder / "summary.json").write_text(json.dumps({"cell": asdict(cell), "measures": measures,
-                                                     "compression": compression}))
+                                                     "compression": compression, "preparation": preparation}))
 
 
 def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path):
@@ -65,31 +73,43 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
         q0 = 2e4 * factor
         for variant, q, fluctuation in (("solid-e1.0", q0, 100.0), ("solid-e1.8", 1.7 * q0, 100.0 + 10 * seed),
                                         ("c0-e1.0", q0, 100.0), ("c30-e1.0", 1.2 * q0, 100.0 - 5 * seed)):
-            name = paper_campaign.run_name(variant, seed)
-            fabric = (0.5, 179.0) if variant == "solid-e1.8" else None
+            name = paper_campaign.run_name(variant, seed, "isotropic")
+            fabric = (0.5, 179.0) if variant == "solid-e1.8" else (0.1, 90.0)
             synthetic_run(tmp_path / "runs" / name, runs[name], q, fluctuation, fabric=fabric)
+        for variant, q in (("solid-e1.0", q0), ("solid-e1.8", 1.2 * q0)):
+            name = paper_campaign.run_name(variant, seed, "deposited")
+            synthetic_run(tmp_path / "runs" / name, runs[name], q, 100.0)
+    unsettled = paper_campaign.run_name("c0-e1.0", 1, "deposited")
+    synthetic_run(tmp_path / "runs" / unsettled, runs[unsettled], 9e9, 100.0, held=False)
     quarter = paper_campaign.run_name("c30-e1.0-Y4", 1)
     synthetic_run(tmp_path / "runs" / quarter, runs[quarter], 2e4, 100.0, stopped="step 9: runaway overlap")
     assert main(["figures", "--paper", "--out", str(tmp_path)]) == 0
     text = (tmp_path / "results.md").read_text()
     rows = {(claim.numerator, measure): (interval, outcome)
             for claim, measure, interval, _, outcome in
-            paper_report.claim_rows(paper_report.collect(tmp_path, runs))}
+            paper_report.claim_rows(paper_report.collect(tmp_path, runs, "isotropic"))}
     interval, outcome = rows[("solid-e1.8", "peak_deviator")]
     assert interval.estimate == pytest.approx(1.7) and interval.half_width == pytest.approx(0.0, abs=1e-9)
     assert outcome.outcome == "reproduced"
+    assert rows[("solid-e1.8", "residual_deviator")][0].estimate == pytest.approx(1.7)
     interval, outcome = rows[("c30-e1.0", "peak_deviator")]
     assert interval.estimate == pytest.approx(1.2) and outcome.outcome == "not reproduced"
     assert rows[("c30-e1.8", "peak_deviator")][0].seeds == 0  # not run: no number
-    assert "| elongation 1.0 → 1.8 raises the strength (solid dodecagons, Fig. 7) | peak q (primary) | ×1.700" in text
+    verdicts = text.split("## Verdicts per preparation")[1].split("##")[0]
+    line = next(row for row in verdicts.splitlines() if row.startswith("| elongation 1.0 → 1.8") and "| peak q |" in row)
+    assert "×1.700" in line and "×1.200" in line  # isotropic, then deposited
     assert "fluctuations grow with elongation (solid, ε 1.8 / 1.0) | ×1.200" in text  # (110+120+130)/300
-    assert "- c30-e1.0-Y4-seed1: at ε1 = 10.00 % (step 9: runaway overlap)" in text
-    variant_rows = {line.split(" | ")[0].strip("| "): line for line in text.splitlines() if line.startswith("| ")}
+    assert "- c30-e1.0-Y4-isotropic-seed1: at ε1 = 10.00 % (step 9: runaway overlap)" in text
+    assert f"1 excluded from every verdict because their preparation missed an end criterion ({unsettled})" in text
+    assert "9e+09" not in text and "9.000e+09" not in text  # the excluded run's measures appear nowhere
+    isotropic = text.split("## Preparation \"isotropic\"")[1].split("## Preparation \"deposited\"")[0]
+    variant_rows = {line.split(" | ")[0].strip("| "): line for line in isotropic.splitlines() if line.startswith("| ")}
     assert variant_rows["solid-e1.8"].endswith("| 0.500 ± 0.000 | 89.0 ± 0.0 |")  # a and its tilt from vertical
-    assert variant_rows["solid-e1.0"].endswith("| – | – |")  # no fabric columns in its CSV
     left = text.split("## Runs left")[1]
-    assert "solid-e1.4-seed1" in left and "c30-e1.8-seed1" in left and "solid-e1.0-seed1" not in left
+    assert "solid-e1.4-isotropic-seed1" in left and "c30-e1.8-isotropic-seed1" in left
+    assert "solid-e1.0-isotropic-seed1" not in left
     assert (tmp_path / "fig7_elongation.png").stat().st_size > 10_000
+    assert (tmp_path / "fig7_elongation_deposited.png").stat().st_size > 10_000
     assert not (tmp_path / "fig11_constriction_e1.4.png").exists()  # no finished run to show
 
 

@@ -1,5 +1,5 @@
-"""The preparation and accuracy studies: their sweep files run (shrunk to tiny cells) and
-their tables report what the runs' summaries hold."""
+"""The accuracy study: its sweep file runs (shrunk to tiny cells, forced past their
+preparation's end criteria) and its table reports what the runs' summaries hold."""
 
 from __future__ import annotations
 
@@ -9,19 +9,21 @@ from pathlib import Path
 import pytest
 
 from refdem.cli import main
-from refdem.cli.figures import read_sweep, sweep_text
-from refdem.run_summary import read_summary
+from refdem.campaigns.sweep_file import read_sweep, sweep_text
+from refdem.biaxial.summary import read_summary
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def tiny(cell):
-    """The same settings on nine particles, a short preparation and a 0.2 % compression."""
-    return replace(cell, particles=9, lid_speed=0.05, max_strain=0.002, min_settle_time=0.005,
-                   max_settle_time=0.01, output_every=max(cell.output_every // 50, 5))
+    """The same settings on sixteen particles, a preparation the heavier servo brings to rest,
+    and a 0.2 % compression."""
+    return replace(cell, particles=16, lid_speed=0.05, max_strain=0.002, max_settle_time=1.0, servo_mass_factor=0.02,
+                   output_every=max(cell.output_every // 50, 5))
 
 
-@pytest.mark.parametrize("study", ["preparation", pytest.param("accuracy", marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("study", ["accuracy"])
 def test_a_study_runs_and_reports_every_run(tmp_path, study):
     sweep = read_sweep(EXAMPLES / f"sweep_{study}.toml")
     assert sweep.report == study
@@ -34,6 +36,4 @@ def test_a_study_runs_and_reports_every_run(tmp_path, study):
         summary = read_summary(tmp_path / "runs" / name)
         row = next(line for line in text.splitlines() if line.startswith(f"| {name} |"))
         assert f"{summary['measures']['peak_deviator']:.4g}" in row
-        if study == "preparation":
-            assert f"{summary['measures']['packing_fraction']:.4f}" in row
     assert "## Runs left\n\nNone." in text

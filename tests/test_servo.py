@@ -70,22 +70,21 @@ def test_during_a_compression_the_side_walls_lag_by_the_servo_mobility(tmp_path)
     """Paper eq. (4): a wall moving at v needs p l + F = M v / dt, so sigma3 = -F / l exceeds p
     by M v / (dt l) while the cell widens. The lag is bounded by M / dt and the lid speed u:
     at constant volume each side wall moves out at u w / (2 h); twice that bounds it."""
-    from refdem import shapes
-    from refdem.biaxial import (WALL_THICKNESS_FACTOR, BiaxialCell, cell_dimensions, compression_simulation,
-                                prepare, prepared_dimensions)
-    from refdem.run_summary import expected_sigma3_offset
+    from refdem.biaxial.cell import LAYOUT, BiaxialCell
+    from refdem.biaxial.compression import compression_simulation
+    from refdem.biaxial.preparation import prepare
+    from refdem.biaxial.summary import expected_sigma3_offset
 
-    cell = BiaxialCell(particles=36, dt_fraction=0.1, output_every=50, min_settle_time=0.05, max_settle_time=0.3,
-                       settle_speed=1e-2, max_strain=0.02, lid_speed=0.05)
+    cell = BiaxialCell(particles=36, dt_fraction=0.1, output_every=50, max_settle_time=1.0, max_strain=0.02,
+                       lid_speed=0.05, servo_mass_factor=0.01)
     prepared = prepare(cell, tmp_path)
-    assert bool(prepared["settled"])
+    assert prepared.held, [str(criterion) for criterion in prepared.criteria]
     simulation = compression_simulation(cell, prepared)
-    width, height = prepared_dimensions(prepared)
-    thickness = WALL_THICKNESS_FACTOR * shapes.BASE_RADIUS
+    width, height = LAYOUT.inner_size(prepared.handover.state.position)
     side_stress, heights = [], []
 
     def record(simulation):
-        inner_height = cell_dimensions(simulation, thickness)[1]
+        inner_height = LAYOUT.inner_size(simulation.state.position)[1]
         force = simulation.state.body_force
         side_stress.extend([-force[2, 0] / inner_height, force[3, 0] / inner_height])
         heights.append(inner_height)

@@ -7,13 +7,14 @@ import re
 import pytest
 
 from refdem.paper_figures.biaxial_runs import RunsStopped, is_finished, run_dir, run_variants
-from refdem.biaxial import BiaxialCell
+from refdem.biaxial.cell import BiaxialCell
 from refdem.cli import main
-from refdem.cli.figures import load_sweep
+from refdem.campaigns.sweep_file import load_sweep
 
 TINY = dict(particles=16, max_strain=0.005, lid_speed=0.05, dt_fraction=0.1, output_every=100,
-            min_settle_time=0.02, max_settle_time=0.05, settle_speed=1.0e-2)
-"""Two tiny cells: a few seconds each, enough to exercise both phases and the files."""
+            max_settle_time=1.0, servo_mass_factor=0.02)
+"""Tiny cells: a few seconds each, prepared to every end criterion (a servo heavier than the
+paper's keeps so light a cell's walls stable), enough to exercise every stage and file."""
 
 
 def tiny_cells():
@@ -97,7 +98,7 @@ def test_dask_cluster_runs_the_sweep(tmp_path):
 
 
 def test_named_runs_and_the_report_are_read_in_file_order(tmp_path):
-    from refdem.cli.figures import read_sweep, sweep_text
+    from refdem.campaigns.sweep_file import read_sweep, sweep_text
 
     runs = {"b-first": BiaxialCell(**TINY, elongation=1.4), "a-second": BiaxialCell(**TINY)}
     path = tmp_path / "named.toml"
@@ -112,7 +113,7 @@ def test_named_runs_and_the_report_are_read_in_file_order(tmp_path):
     ("[[runs]]\nname = 'a/b'\nparticles = 16\n", "folder name"),
 ])
 def test_bad_names_and_reports_are_refused(tmp_path, text, message):
-    from refdem.cli.figures import read_sweep
+    from refdem.campaigns.sweep_file import read_sweep
 
     path = tmp_path / "bad.toml"
     path.write_text(text)
@@ -158,7 +159,7 @@ def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path):
 
     def terminate_once_a_run_writes():
         # the sweep handles SIGTERM from the moment its workers run; its first CSV shows that
-        while not list(tmp_path.glob("runs/*/preparation/timeseries.csv")):
+        while not list(tmp_path.glob("runs/*/preparation/*/timeseries.csv")):
             time.sleep(0.05)
         os.kill(os.getpid(), signal.SIGTERM)
 
@@ -168,7 +169,7 @@ def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path):
     files = {path: path.stat().st_mtime_ns for path in tmp_path.rglob("*") if path.is_file()}
     time.sleep(2.0)
     assert {path: path.stat().st_mtime_ns for path in tmp_path.rglob("*") if path.is_file()} == files  # no worker left
-    assert list(tmp_path.glob("runs/*/*/checkpoint.npz"))
+    assert list(tmp_path.glob("runs/*/**/checkpoint.npz"))
     assert not all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
     run_variants(cells, tmp_path, workers=2)
     assert all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
@@ -176,9 +177,9 @@ def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path):
 
 def test_a_run_that_fails_is_said_at_once_and_the_others_still_run(tmp_path, capsys):
     bad, good = tiny_cells()
-    preparation = run_dir(tmp_path, bad) / "preparation"
-    preparation.mkdir(parents=True)
-    (preparation / "checkpoint.npz").write_bytes(b"not a checkpoint")  # its resume fails
+    approach = run_dir(tmp_path, bad) / "preparation" / "approach"
+    approach.mkdir(parents=True)
+    (approach / "checkpoint.npz").write_bytes(b"not a checkpoint")  # its resume fails
     with pytest.raises(RunsStopped, match=re.escape(bad.label) + ".*not a readable state file"):
         run_variants([bad, good], tmp_path, workers=1)
     assert is_finished(good, run_dir(tmp_path, good))

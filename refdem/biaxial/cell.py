@@ -8,10 +8,10 @@ stage of :mod:`refdem.biaxial.pipeline` takes it. :class:`CellLayout` names the 
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, fields, replace
 
 from refdem import paper_defaults, shapes
-from refdem.scene import CHARACTERISTIC_LENGTHS, SceneError, _choice, _integer, _number, _overlap_fraction
+from refdem.scene import CHARACTERISTIC_LENGTHS, SceneError, _check_keys, _choice, _integer, _number, _overlap_fraction
 
 PREPARATIONS = ("isotropic", "deposited")
 """The preparation protocols (:mod:`refdem.biaxial.preparation`, docs/biaxial.md §3)."""
@@ -174,6 +174,9 @@ def changed_cell(base: "BiaxialCell", changes: dict, name=lambda key: key) -> "B
     return replace(base, **changes)
 
 
+CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
+"""The keys of a ``[biaxial_cell]`` or ``[[runs]]`` table."""
+
 PAPER_CELL = BiaxialCell()
 """The paper's cell (§3, Tab. 1): 1400 particles, lid 0.01 m/s to 10 % strain, a sample every
 1000 steps, dt = T/20 with 3-value Gear, prepared by the default protocol. ``refdem run
@@ -211,3 +214,17 @@ class CellLayout:
 LAYOUT = CellLayout()
 
 
+
+
+def cell_from_table(table: dict, where: str = "biaxial_cell") -> BiaxialCell:
+    """A cell from a table of BiaxialCell fields (the ``[biaxial_cell]`` table of a cell file,
+    one ``[[runs]]`` table of a sweep), the paper's cell for the keys not given.
+
+    Raises
+    ------
+    SceneError
+        For a table that is not a table, an unknown key, a value of the wrong type, NaN or
+        inf, or out of range; the message names the key as ``where.key``.
+    """
+    _check_keys(table, set(CELL_FIELDS), where)
+    return changed_cell(PAPER_CELL, table, lambda key: f"{where}.{key}")

@@ -41,6 +41,16 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, 
     prepared = prepare(cell, out_dir, engine=engine, progress=progress)
     if not prepared.held and not force_compression:
         raise PreparationFailed(cell.label, prepared.criteria)
+    return compress_and_summarise(cell, out_dir, prepared, engine, progress, on_output)
+
+
+def compress_and_summarise(cell: BiaxialCell, out_dir: str | Path, prepared, engine: str, progress: bool = False,
+                           on_output=None, preparation_dt: float | None = None) -> RunResult:
+    """Compress ``prepared`` (:class:`~refdem.biaxial.preparation.Prepared`) into
+    ``out_dir/compression`` and write ``out_dir/summary.json`` (also when the compression
+    stops early with a SimulationError, which is raised again); ``preparation_dt``: see
+    :func:`~refdem.biaxial.compression.compression_simulation`."""
+    out_dir = Path(out_dir)
     wall_started, cpu_started = time.perf_counter(), time.process_time()
 
     def summarise(stopped: str | None = None) -> None:
@@ -52,7 +62,8 @@ def run_cell(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, 
         write_summary(out_dir, summary)
 
     try:
-        result = compress(cell, out_dir, prepared, engine=engine, progress=progress, on_output=on_output)
+        result = compress(cell, out_dir, prepared, engine=engine, progress=progress, on_output=on_output,
+                          preparation_dt=preparation_dt)
     except SimulationError as error:
         summarise(str(error))
         raise

@@ -32,7 +32,7 @@ import numpy as np
 from refdem.biaxial import criteria
 from refdem.biaxial.cell import LAYOUT, BiaxialCell
 from refdem.biaxial.generation import generate, grid_positions, square_columns
-from refdem.biaxial.scenes import StageSetting
+from refdem.biaxial.scenes import StageSetting, cell_scene
 from refdem.biaxial.stages import Handover, Stage, StartBox, run_stage
 from refdem.io import read_csv
 
@@ -295,3 +295,12 @@ def prepare(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, p
     prepared = Prepared(handover, measured, stages, time.process_time() - cpu_started)
     prepared.save(out_dir / PREPARED)
     return prepared
+
+
+def start_scene(cell: BiaxialCell, setting: StageSetting | None = None):
+    """The scene of ``setting`` on the start box of ``cell``'s protocol; by default the
+    relaxation's (gravity, the cell's friction, the three walls on the servo), in which the
+    loose grid falls and is compacted: a busy scene for engine comparisons and benchmarks."""
+    box = PROTOCOLS[cell.preparation].start(cell)
+    return cell_scene(cell, setting or relaxation(cell).setting, box.particle_state, box.wall_position,
+                      box.wall_length)

@@ -13,7 +13,8 @@ Written by :func:`refdem.biaxial.pipeline.run_cell` when the compression has end
 - ``preparation``: ``protocol``, ``held`` (every end criterion held), ``forced`` (the
   compression ran although one did not: such a run is left out of every verdict),
   ``criteria`` (name -> value, limit, held), ``stages`` (name -> ended, start time, wall
-  seconds), ``steps``, ``time`` [s], ``cpu_seconds``, and ``packing``: the prepared packing
+  seconds), ``steps``, ``time`` [s], ``wall_seconds`` (of the stages' last processes) and
+  ``cpu_seconds`` (of the process that finished it), and ``packing``: the prepared packing
   (:func:`refdem.biaxial.evaluation.packing_record`);
 - ``compression``: ``steps``, ``dt`` [s], ``contact_time`` T [s], ``samples``,
   ``final_strain``, ``stopped`` (null, or why the run stopped before ``max_strain``),
@@ -110,6 +111,7 @@ def run_summary(cell, prepared, columns: dict, scene: dict, solid_area: float, e
             "stages": prepared.stages,
             "steps": int(state.step),
             "time": float(state.time),
+            "wall_seconds": float(sum(stage["seconds"] for stage in prepared.stages.values())),
             "cpu_seconds": prepared.cpu_seconds,
             "packing": packing_record(first_row(columns), solid_area),
         },

@@ -16,7 +16,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from refdem.cli.biaxial import CELL_OPTIONS, add_biaxial_arguments, cell_from_table, run_biaxial
+from refdem.biaxial.cell import cell_from_table
+from refdem.cli.biaxial import CELL_OPTIONS, add_biaxial_arguments, run_biaxial
 from refdem.cli.front_door import DESCRIPTION, epilog, overview, refdem_version
 from refdem.cli.options import positive_integer, positive_number, refuse_given
 from refdem.scene import Scene, SceneError, read_toml

@@ -10,19 +10,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import fields
 from pathlib import Path
 
 from refdem.biaxial.cell import PAPER_CELL, PREPARATIONS, QUICK_CELL, BiaxialCell, changed_cell
 from refdem.biaxial.criteria import PreparationFailed
 from refdem.biaxial.pipeline import run_cell
-from refdem.biaxial_pictures import CompressionRecorder, write_run_pictures
+from refdem.biaxial_pictures import CompressionRecorder, write_prepared_picture, write_run_pictures
 from refdem.io import read_csv, write_figure_png
 from refdem.runner import RunInterrupted
-from refdem.scene import _check_keys
-
-CELL_FIELDS = tuple(field.name for field in fields(BiaxialCell))
-"""The keys of a ``[biaxial_cell]`` or ``[[runs]]`` table."""
 
 CELL_FIELD_OPTIONS = ("particles", "elongation", "constriction", "monomers", "characteristic_length",
                       "youngs_modulus", "seed", "max_strain", "lid_speed", "preparation")
@@ -86,20 +81,6 @@ def plot_stress_strain(csv_path: Path, png_path: Path, title: str) -> Path:
     return write_figure_png(png_path, figure)
 
 
-def cell_from_table(table: dict, where: str = "biaxial_cell") -> BiaxialCell:
-    """A cell from a table of BiaxialCell fields (the ``[biaxial_cell]`` table of a cell file,
-    one ``[[runs]]`` table of a sweep), the paper's cell for the keys not given.
-
-    Raises
-    ------
-    SceneError
-        For a table that is not a table, an unknown key, a value of the wrong type, NaN or
-        inf, or out of range; the message names the key as ``where.key``.
-    """
-    _check_keys(table, set(CELL_FIELDS), where)
-    return changed_cell(PAPER_CELL, table, lambda key: f"{where}.{key}")
-
-
 def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:
     """Run the cell given by ``base`` (e.g. from a TOML file) or the quick cell, modified by
     the command-line options."""
@@ -120,6 +101,7 @@ def run_biaxial(arguments, base: BiaxialCell | None = None) -> int:
         return 2
     pictures = [plot_stress_strain(result.out_dir / "timeseries.csv", out_dir / "stress_strain.png", cell.label)]
     pictures += write_run_pictures(result.out_dir, out_dir, cell.label, animate)
+    pictures.append(write_prepared_picture(cell, out_dir, arguments.engine))
     print(f"[refdem] wrote {result.out_dir / 'timeseries.csv'} and " + ", ".join(path.name for path in pictures),
           file=sys.stderr)
     return 0

@@ -24,8 +24,8 @@ an optional ``name`` (the run's folder, default the cell's label), in the file's
     elongation = 1.8
 
 The optional top-level ``report`` names what is written from the finished runs: ``"runs"``
-(default: a table and the curves), ``"preparation"`` or ``"accuracy"`` (the two protocol
-studies), ``"paper"`` (the paper campaign's results and figures).
+(default: a table and the curves), ``"accuracy"`` (what accuracy costs), ``"paper"`` (the
+paper campaign's results and figures, per preparation protocol).
 """
 
 from __future__ import annotations
@@ -33,14 +33,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
-from refdem.biaxial.cell import BiaxialCell
-from refdem.cli.biaxial import CELL_FIELDS, cell_from_table
-from refdem.scene import SceneError, read_toml
+from refdem.campaigns.sweep_file import Sweep, read_sweep
 from refdem.simulation import ENGINES
-from refdem.cli.options import refuse_given
+from refdem.cli.front_door import epilog
+from refdem.cli.options import positive_integer, refuse_given
 
 FIGURE_MODULES = {
     "fig5": "refdem.paper_figures.fig5_cell",
@@ -94,92 +93,13 @@ def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | 
     return written
 
 
-REPORTS = ("runs", "preparation", "accuracy", "paper")
-"""Values of a sweep file's ``report`` key."""
-
-
-@dataclass(frozen=True)
-class Sweep:
-    """A sweep file: its runs (folder name -> cell, in file order) and its report."""
-
-    runs: dict
-    report: str = "runs"
-
-
-def read_sweep(path: str | Path) -> Sweep:
-    """The runs and the report of a sweep file.
-
-    Raises
-    ------
-    SceneError
-        On a missing, unreadable or malformed file, a missing or empty ``runs`` list, any
-        other top-level key than ``report``, an
-        unknown report, a key that is neither a BiaxialCell field nor ``name`` (naming the run
-        and the key), a bad value, or two runs with one folder name.
-    """
-    document = read_toml(path, "sweep file")
-    extra = sorted(set(document) - {"runs", "report"})
-    if extra:
-        raise SceneError(f"{path}: unknown top-level key {extra[0]!r}; a sweep has [[runs]] tables and a report")
-    report = document.get("report", "runs")
-    if not isinstance(report, str) or report not in REPORTS:
-        raise SceneError(f"{path}: report: expected one of {', '.join(map(repr, REPORTS))}, got {report!r}")
-    runs = document.get("runs")
-    if not isinstance(runs, list) or not runs:
-        raise SceneError(f"{path}: needs at least one [[runs]] table")
-    cells = {}
-    for index, run in enumerate(runs):
-        where = f"runs[{index}]"
-        if not isinstance(run, dict):
-            raise SceneError(f"{path}: {where}: expected a table, got {type(run).__name__}")
-        run = dict(run)
-        name = run.pop("name", None)
-        try:
-            cell = cell_from_table(run, where)
-        except SceneError as error:
-            raise SceneError(f"{path}: {error}") from None
-        name = cell.label if name is None else name
-        if not isinstance(name, str) or not name or "/" in name:
-            raise SceneError(f"{path}: {where}.name: must be a folder name, got {name!r}")
-        if name in cells:
-            raise SceneError(f"{path}: {where}.name: a second run named {name!r}")
-        cells[name] = cell
-    return Sweep(cells, report)
-
-
-def sweep_text(runs: dict, report: str = "runs", comments=(), explicit=()) -> str:
-    """The sweep file of ``runs`` (name -> cell; the inverse of :func:`read_sweep`): each run
-    with the fields named in ``explicit`` and those that differ from the BiaxialCell defaults."""
-    defaults = BiaxialCell()
-    lines = [f"# {comment}" if comment else "#" for comment in comments] + [f"report = {_toml_value(report)}", ""]
-    for name, cell in runs.items():
-        lines += ["[[runs]]", f"name = {_toml_value(name)}"]
-        lines += [f"{field} = {_toml_value(getattr(cell, field))}" for field in CELL_FIELDS
-                  if field in explicit or getattr(cell, field) != getattr(defaults, field)]
-        lines.append("")
-    return "\n".join(lines)
-
-
-def _toml_value(value) -> str:
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return repr(value)
-
-
-def load_sweep(path: str | Path) -> list[BiaxialCell]:
-    """The cells of a sweep file, in file order (see :func:`read_sweep`)."""
-    return list(read_sweep(path).runs.values())
-
-
 def write_sweep_report(sweep: Sweep, out_dir: Path, title: str) -> list[Path]:
     """The report the sweep names, from its finished runs in ``out_dir/runs``."""
     if sweep.report == "paper":
         from refdem.paper_figures import paper_report
 
-        return paper_report.write(out_dir)
-    if sweep.report in ("preparation", "accuracy"):
+        return paper_report.write(out_dir, sweep.runs, sweep_file=sweep.source)
+    if sweep.report == "accuracy":
         from refdem.paper_figures import protocol_studies
 
         return protocol_studies.write(sweep.report, sweep.runs, out_dir)
@@ -223,6 +143,11 @@ def _command_sweep(arguments) -> int:
     started = time.perf_counter()
     workers = arguments.workers or DEFAULT_WORKERS
     status = 0
+    if arguments.report_only:
+        refuse_given(arguments, ("scheduler", "workers", "engine"), "--report-only runs nothing")
+        for path in write_sweep_report(sweep, out_dir, f"Sweep {Path(arguments.sweep).name}"):
+            print(path)
+        return 0
     try:
         folders = run_variants(sweep.runs.values(), out_dir, workers, arguments.scheduler, arguments.engine,
                                names=sweep.runs, in_order=True)
@@ -240,20 +165,13 @@ def _command_sweep(arguments) -> int:
     return status
 
 
-def _workers(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {text}")
-    return value
-
-
 def _refuse_workers_with_scheduler(arguments) -> None:
     if arguments.scheduler is not None:
         refuse_given(arguments, ("workers",), "not used with --scheduler (the cluster's workers run the cells)")
 
 
 def _add_execution_arguments(parser) -> None:
-    parser.add_argument("--workers", type=_workers, help=f"local worker processes (default {DEFAULT_WORKERS})")
+    parser.add_argument("--workers", type=positive_integer, help=f"local worker processes (default {DEFAULT_WORKERS})")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT")
     parser.add_argument("--engine", choices=ENGINES, default=None,
                         help="simulation engine (default: compiled, or vectorized without numba)")
@@ -261,7 +179,8 @@ def _add_execution_arguments(parser) -> None:
 
 def register(commands) -> None:
     """Add the ``figures`` and ``sweep`` sub-commands to the ``refdem`` parser."""
-    figures = commands.add_parser("figures", help="the paper's figures from biaxial simulations")
+    figures = commands.add_parser("figures", help="the paper's figures from biaxial simulations",
+                                  epilog=epilog("figures"), formatter_class=argparse.RawDescriptionHelpFormatter)
     size = figures.add_mutually_exclusive_group()
     size.add_argument("--quick", action="store_true", help="CI size (default)")
     size.add_argument("--full", action="store_true", help="the paper's size: 1400 particles (hours)")
@@ -275,8 +194,11 @@ def register(commands) -> None:
     _add_execution_arguments(figures)
     figures.set_defaults(handler=_command_figures)
 
-    sweep = commands.add_parser("sweep", help="run a TOML list of biaxial cells in parallel (resumable)")
+    sweep = commands.add_parser("sweep", help="run a TOML list of biaxial cells in parallel (resumable)",
+                                epilog=epilog("sweep"), formatter_class=argparse.RawDescriptionHelpFormatter)
     sweep.add_argument("sweep", help="sweep file with [[runs]] tables of BiaxialCell fields")
     sweep.add_argument("--out", default=None, help="output folder (default sweep-<file name>)")
+    sweep.add_argument("--report-only", action="store_true",
+                       help="only write the sweep's report from the finished runs in --out")
     _add_execution_arguments(sweep)
     sweep.set_defaults(handler=_command_sweep)

@@ -16,7 +16,10 @@ class Ledger:
     Attributes
     ----------
     elastic : float
-        Elastic energy stored in the contacts, ``-∫ P_el dt``.
+        Work done against the elastic forces, ``-∫ P_el dt`` (trapezoidal rule). Not the energy
+        stored in the overlaps (:meth:`refdem.simulation.Simulation.stored_elastic_energy`):
+        the paper's law is not a potential force, and the difference is the law's net work
+        (docs/model.md#energy-ledger).
     damping : float
         Energy dissipated by the normal damping, ``-∫ P_diss dt`` (≥ 0 for the exact area rate
         and the chord-midpoint force point).

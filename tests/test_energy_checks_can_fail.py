@@ -2,9 +2,9 @@
 
 The injected variants multiply the elastic force by 1 + 10 δ/a either while the overlap grows
 (approach: a hysteresis loop that absorbs energy in every collision) or while it shrinks
-(recession: the loop run backwards, which creates energy). The ledger books that work as
-"elastic" and its total stays constant, so only checks that measure the kinetic (and
-gravitational) energy can see it.
+(recession: the loop run backwards, which creates energy). The ledger reports that work as
+the law's net work (``law_net_work``), computed from the same integrated power, so only checks
+that measure the kinetic (and gravitational) energy from the motion can judge the law.
 """
 
 from __future__ import annotations
@@ -55,8 +55,9 @@ def test_head_on_checks_fail_for_a_hysteretic_law(hysteretic_law):
     assert not by_name["energy_balance.head_on.net_work_order"].passed
     assert not by_name["energy_balance.head_on.net_work_at_finest_dt"].passed
     assert not by_name["energy_balance.head_on_damped.ledger_damping_vs_measured_loss"].passed
-    # the ledger books the net work as elastic energy still "stored" after separation
-    assert all(abs(booked + measured) < 1e-12 for _, measured, booked, _ in rows)
+    # after separation the ledger's law_net_work is the measured kinetic energy change: velocity
+    # Verlet's trapezoidal power telescopes once the force is zero again (rounding only)
+    assert all(abs(booked - measured) < 1e-12 for _, measured, booked, _ in rows)
     assert all(abs(booked) > 1e-3 for _, _, booked, _ in rows)
 
 

@@ -41,7 +41,7 @@ def test_fast_head_on_impact_penetrates_deeply_without_creating_energy():
     assert expected_depth - 2 * speed * simulation.dt * 2 <= deepest <= expected_depth
     assert deepest > 0.15 * SIDE
     assert simulation.state.contact_count == 0  # they separated
-    # no energy created, measured from the velocities (the ledger's total is constant whatever
+    # no energy created, measured from the velocities (total - law_net_work is constant whatever
     # the law does): the net work of the law after separation is bounded by the velocity-Verlet
     # energy excursion (omega dt)^2/4 = 1.2e-2, omega = sqrt(Y/m*); measured +1.67e-3 at dt = T/20
     # (-8.1e-4 at T/40, +6.3e-4 at T/80: the kinks at touch and separation set its sign)
@@ -72,12 +72,16 @@ def resting_square(**parameters) -> Simulation:
 def check_resting(steps: int):
     simulation, depth = resting_square()
     start = simulation.state.position[1].copy()
-    initial = simulation.energy()["total"]
-    worst_total = 0.0
+    energy = simulation.energy()
+    initial, initial_net_work = energy["total"] - energy["law_net_work"], energy["law_net_work"]
+    worst_balance = worst_net_work = 0.0
     blocks = 10
     for _ in range(blocks):
         simulation.run(steps=steps // blocks)
-        worst_total = max(worst_total, simulation.energy()["total"] - initial)
+        energy = simulation.energy()
+        # total changes by the law's net work; total - law_net_work is the balance
+        worst_balance = max(worst_balance, energy["total"] - energy["law_net_work"] - initial)
+        worst_net_work = max(worst_net_work, abs(energy["law_net_work"] - initial_net_work))
         assert np.isfinite(simulation.state.position).all()
     drift = np.abs(simulation.state.position[1] - start)
     # Started in exact equilibrium: only rounding (relative 1e-16 of the ~26 mN force balance)
@@ -85,8 +89,11 @@ def check_resting(steps: int):
     # is far above the rounding response yet far below any physical drift.
     assert drift.max() <= 1e-6 * depth
     assert abs(simulation.state.angle[1]) <= 1e-9
-    # no energy created: the ledger total may not grow beyond rounding of m g y (~1e-16 × m g a)
-    assert worst_total <= 1e-12 * MASS * GRAVITY * SIDE
+    # no energy created: the balance may not grow beyond rounding of m g y (~1e-16 × m g a);
+    # the law does no work on a body that does not move (its net work stays the stored energy
+    # of the initial overlap, which the ledger's integral never saw)
+    assert worst_balance <= 1e-12 * MASS * GRAVITY * SIDE
+    assert worst_net_work <= 1e-12 * MASS * GRAVITY * SIDE
     assert simulation.state.contact_count == 1
 
 
@@ -121,7 +128,7 @@ def test_interlocking_c30_clusters_under_a_heavy_load_stay_finite_and_lose_energ
     }))
     model = simulation.model
     assert model.monomer_count == 4 + 8 * 4
-    initial = simulation.energy()["total"]
+    initial = simulation.energy()["total"]  # no contact yet: the law's net work is 0
     load = model.body_index("load")
     most_pairs = 0
     for _ in range(30):
@@ -129,10 +136,13 @@ def test_interlocking_c30_clusters_under_a_heavy_load_stay_finite_and_lose_energ
         state = simulation.state
         assert np.isfinite(state.position).all()
         most_pairs = max(most_pairs, state.body_contact_count)
-        # damping and friction only take energy; the ledger total may only move by the
-        # Verlet error (omega dt)^2/4 ~ 1.2e-2 of the contact energy, itself < 10 % of the
-        # total here (measured excursions: 2e-5 of the total)
-        assert simulation.energy()["total"] <= initial + 1e-3 * abs(initial)
+        # damping and friction only take energy; the balance total - law_net_work may only
+        # move by the Verlet error (omega dt)^2/4 ~ 1.2e-2 of the contact energy, itself < 10 %
+        # of the total here (measured excursions: 5e-14 of the total). The total itself also
+        # moves by the law's net work, mostly the -1/3 of the stored energy of corner contacts
+        # (docs/model.md#energy-ledger), measured down to -1.2e-2 of the total.
+        energy = simulation.energy()
+        assert energy["total"] - energy["law_net_work"] <= initial + 1e-3 * abs(initial)
     # measured 5: the load on the upper row and the rows on each other (free-free pairs)
     assert most_pairs >= 4
     # the load is carried on two rows of grains (each ~9 mm high): measured 0.0228 m

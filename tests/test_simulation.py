@@ -113,17 +113,22 @@ def test_momentum_and_angular_momentum_are_conserved_with_damping_and_friction()
     assert np.abs(simulation.state.velocity - start.velocity).max() > 0.1
 
 
-def test_energy_ledger_of_an_undamped_collision_is_constant():
+def test_energy_balance_of_an_undamped_collision_is_constant_and_the_law_net_work_is_reported():
     simulation = Simulation(Scene.from_dict(two_squares(effects=("normal_elastic",))))
-    initial = simulation.energy()["total"]
-    totals, elastic_peak = [], 0.0
+    start = simulation.energy()
+    initial = start["total"]
+    assert start["elastic"] == 0.0 and start["law_net_work"] == 0.0  # no contact yet
+    balances, elastic_peak = [], 0.0
     for _ in range(200):
         simulation.step()
         energy = simulation.energy()
-        totals.append(energy["total"])
+        assert energy["elastic"] >= 0.0
+        balances.append(energy["total"] - energy["law_net_work"])
         elastic_peak = max(elastic_peak, energy["elastic"])
     assert elastic_peak > 0.5 * initial, "the collision must store most of the energy elastically"
-    drift = np.abs(np.array(totals) - initial).max()
+    # total changes by the law's net work; total - law_net_work = kinetic - ∫P_el dt is the
+    # balance that holds whatever the law does.
+    drift = np.abs(np.array(balances) - initial).max()
     # Velocity Verlet (Gear-3) on an oscillator conserves a shadow energy; the true energy
     # dips by the relative amount (omega dt)^2 / 4 at full compression, omega = pi / T_pair,
     # T_pair = pi sqrt(m*/Y) and dt = T_single/20, so omega dt = pi sqrt(2) / 20. Measured:
@@ -132,14 +137,17 @@ def test_energy_ledger_of_an_undamped_collision_is_constant():
     assert drift <= 1.25 * omega_dt**2 / 4.0 * initial
     # The trapezoidal ledger differs from the Verlet kinetic energy change per step by
     # -dt^2/(8 m) (F_n+1^2 - F_n^2), which telescopes to zero once the force is zero again:
-    # after the contact the total is the initial one up to rounding (measured 3e-16 relative).
-    # That is bookkeeping only (the elastic term is minus the work done, so it holds for any
-    # law); conservation is judged from the measured kinetic energy, whose change after
-    # separation is the law's net work, bounded by the same excursion (omega dt)^2/4.
+    # after the contact the balance is the initial one up to rounding (measured 3e-16 relative).
     assert simulation.state.contact_count == 0
-    assert totals[-1] == pytest.approx(initial, rel=1e-13)
-    kinetic_change = simulation.energy()["kinetic"] / initial - 1.0
-    assert abs(kinetic_change) <= omega_dt**2 / 4.0
+    final = simulation.energy()
+    assert final["elastic"] == 0.0  # nothing stored without a contact
+    assert balances[-1] == pytest.approx(initial, rel=1e-13)
+    # The law's net work after separation is then the measured kinetic energy change, to rounding;
+    # conservation is judged from it: bounded by the same excursion (omega dt)^2/4.
+    kinetic_change = final["kinetic"] - start["kinetic"]
+    assert final["law_net_work"] == pytest.approx(kinetic_change, rel=0, abs=1e-13 * initial)
+    assert final["total"] == pytest.approx(initial + final["law_net_work"], rel=1e-13)
+    assert abs(kinetic_change / initial) <= omega_dt**2 / 4.0
     # restitution 1 without damping: the squares recede with the initial speed, up to the
     # O((omega dt)^2) error of the discrete collision (measured 1.3e-4 relative)
     assert simulation.state.velocity[1, 0] == pytest.approx(0.1, rel=omega_dt**2 / 4.0)

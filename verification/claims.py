@@ -298,8 +298,17 @@ def verification_report() -> str:
     return report_markdown(json.loads((VERIFICATION / "results.json").read_text()))
 
 
+def model_law_net_work() -> str:
+    """The largest net work of the normal law per impact, in ``docs/model.md``, from
+    ``docs/verification/law_net_work.csv`` (:mod:`refdem.verification.law_net_work`)."""
+    from refdem.verification.law_net_work import largest_values_table, read_map
+
+    return largest_values_table(read_map(VERIFICATION / "law_net_work.csv"))
+
+
 CLAIMS = [
     Claim("docs/verification/report.md", None, verification_report),
+    Claim("docs/model.md", "law-net-work", model_law_net_work),
     Claim("docs/results/README.md", "quick-claims", quick_claims),
     Claim("docs/results/README.md", "medium-claims", medium_claims),
     Claim("README.md", "results", readme_results),

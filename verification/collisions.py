@@ -54,7 +54,8 @@ def setup(configuration: str) -> Setup:
 class Measurement(NamedTuple):
     """One engine run: contact duration [s], restitution, energy ratio KE_after/KE_before
     (measured from the velocities), wall-clock seconds of the stepping, the time step [s], and
-    the energy ledger after separation (:meth:`Simulation.energy`, the booked terms [J])."""
+    the energy terms after separation (:meth:`Simulation.energy` [J]: no stored elastic energy
+    is left, and ``law_net_work`` is the ledger's account of the law's net work)."""
 
     duration: float
     restitution: float

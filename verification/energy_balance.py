@@ -1,13 +1,16 @@
 """Check 4 — energy balance, measured from the motion, not from the ledger.
 
-The ledger's "elastic" term is minus the integrated work of the elastic force, so the ledger's
-total is constant whatever the law does; it is not used to judge conservation. Instead:
+The ledger integrates the work done against the elastic forces, −∫P_el dt, whatever the law
+does; :meth:`Simulation.energy` reports beside it the energy stored in the current overlaps
+(``elastic``, docs/model.md#energy-ledger eq. M17, zero without contacts) and their difference,
+``law_net_work`` (eq. M18), which after a contact is the ledger's own account of the law's net
+work. The ledger's columns are not used to judge conservation. Instead:
 
 (a) γ = μ = 0, two free squares head-on: the measured net work of the law, KE_after − KE_before
     (kinetic energy from the velocities after separation and before contact), must vanish as
     dt → 0 at the integrator's order. The force's kink at first touch and at separation makes
     the error depend on where inside a step those fall; the worst of five onset phases is used.
-    The ledger's booked "elastic stored" after separation is reported beside it. With damping
+    The ledger's ``law_net_work`` after separation is reported beside it. With damping
     (γ = 0.3), the ledger's damping loss is compared with the measured kinetic energy lost:
     the ledger is checked only where it is independent of the motion, its dissipation terms.
 (b) a dilute gas of polygons in a box with gravity, damping, friction and a driven lid: at
@@ -72,20 +75,20 @@ def head_on(mode, engine):
     for fraction in FRACTIONS[mode]:
         results = [measure("free", fraction, 3, engine=engine, onset_phase=phase) for phase in ONSET_PHASES]
         worst = max(results, key=lambda result: abs(result.energy_ratio - 1.0))
-        booked = worst.ledger["elastic"] / (worst.ledger["kinetic"] / worst.energy_ratio)
+        booked = worst.ledger["law_net_work"] / (worst.ledger["kinetic"] / worst.energy_ratio)
         rows.append((fraction, worst.energy_ratio - 1.0, booked, min(result.seconds for result in results)))
     fit = core.fit_power_law(*zip(*[(f, abs(e)) for f, e, _, _ in rows if f <= FIT_BELOW]))
     finest, finest_error = rows[-1][0], abs(rows[-1][1])
     shadow_bound = (math.pi * finest) ** 2 / 4
     details = {"rows (dt/T, worst-phase measured net work (KE_after - KE_before)/KE_before, "
-               "ledger elastic after separation / KE_before, seconds)": rows,
+               "ledger law_net_work after separation / KE_before, seconds)": rows,
                "fit_constant": fit.constant}
     damped = measure("free", DAMPED_FRACTION, 3, damping=0.3, engine=engine)
     kinetic_before = damped.ledger["kinetic"] / damped.energy_ratio
     measured_loss = 1.0 - damped.energy_ratio
     booked_loss = damped.ledger["damping"] / kinetic_before
     damped_details = {"measured_kinetic_loss / KE_before": measured_loss, "ledger_damping / KE_before": booked_loss,
-                      "ledger_elastic_after_separation / KE_before": damped.ledger["elastic"] / kinetic_before,
+                      "ledger_law_net_work_after_separation / KE_before": damped.ledger["law_net_work"] / kinetic_before,
                       "dt/T": DAMPED_FRACTION}
     return [
         core.make_result("energy_balance.head_on.net_work_order", fit.order, 0.8, 0.0,
@@ -119,13 +122,15 @@ def oblique(mode, engine):
             if trajectory.contact_count[-1] != 0:
                 raise RuntimeError("oblique impact: the squares are still in contact after 20 T")
             kinetic = kinetic_energy(simulation, trajectory)
-            rows.append((fraction, kinetic[-1] / kinetic[0] - 1.0, trajectory.seconds))
+            ledger = simulation.energy()["law_net_work"] / kinetic[0]
+            rows.append((fraction, kinetic[-1] / kinetic[0] - 1.0, trajectory.seconds, ledger))
         table[force_point] = rows
     results = []
     for force_point, rows in table.items():
-        (_, coarsest, _), (_, coarse, _), (_, fine, _) = rows[-3:]
+        (_, coarsest, _, _), (_, coarse, _, _), (_, fine, _, _) = rows[-3:]
         converged = 2 * fine - coarse
-        details = {"rows (dt/T, measured net work (KE_after - KE_before)/KE_before, seconds)": rows,
+        details = {"rows (dt/T, measured net work (KE_after - KE_before)/KE_before, seconds, "
+                   "ledger law_net_work after separation / KE_before)": rows,
                    "converged_net_work (Richardson, order 1)": converged}
         results.append(core.make_result(
             f"energy_balance.oblique.{force_point}.net_work_converges", abs(fine - coarse),
@@ -196,6 +201,7 @@ def gas(mode, engine):
     At a moment without contacts no energy is stored in an overlap, so the measured
     KE + gravitational energy must equal the initial one minus the ledger's dissipation
     (damping + friction) plus the driven lid's work; what is left is the elastic law's net work.
+    The ledger's ``law_net_work`` (the integrated elastic power) is recorded beside it.
     """
     duration = GAS[mode]["duration"]
     table = {}
@@ -216,13 +222,15 @@ def gas(mode, engine):
             losses = energy["damping"] + energy["friction"] - energy["wall_work"]
             times.append(simulation.time)
             remainders.append((measured + losses) / scale)
-            booked.append(energy["elastic"] / scale)
+            booked.append(energy["law_net_work"] / scale)
         final = simulation.energy()
         table[fraction] = {"net_work": remainders[-1], "net_work_time": times[-1], "initial_kinetic": scale,
                            "seconds": time.perf_counter() - clock, "steps": simulation.state.step,
                            "contact_free_steps": len(times), "contact_steps": contact_steps,
                            "times": times, "remainders": remainders,
-                           "ledger_elastic_at_last_contact_free_moment": booked[-1],
+                           "ledger_law_net_work_at_last_contact_free_moment": booked[-1],
+                           "largest |measured - ledger law_net_work| / KE0 at contact-free moments":
+                               max(abs(remainder - ledger) for remainder, ledger in zip(remainders, booked)),
                            "final": {key: value / scale for key, value in final.items()}}
     details = {f"dt=T/{round(1 / f)}": {k: v for k, v in row.items() if k not in ("times", "remainders")}
                for f, row in table.items()}

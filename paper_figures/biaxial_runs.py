@@ -282,23 +282,6 @@ def load_curve(folder: str | Path) -> Curve:
     return Curve(columns["strain"], aligned, columns["sigma1"], columns["volume"], stiffness)
 
 
-@dataclass(frozen=True)
-class Strength:
-    """Peak lid stress and where it and the minimal volume occur (strains are unshifted)."""
-
-    peak_sigma1: float
-    peak_strain: float
-    min_volume_strain: float
-    stiffness: float
-
-
-def strength(curve: Curve) -> Strength:
-    """Peak sigma1 [N/m], its strain, the strain of minimal volume and the stiffness."""
-    peak = int(np.argmax(curve.sigma1))
-    return Strength(float(curve.sigma1[peak]), float(curve.strain[peak]),
-                    float(curve.strain[int(np.argmin(curve.volume))]), curve.stiffness)
-
-
 def final_simulation(cell: BiaxialCell, folder: str | Path) -> Simulation:
     """The compression simulation of a finished run, restored to its last checkpoint."""
     folder = Path(folder)

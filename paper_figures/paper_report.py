@@ -243,6 +243,50 @@ def protocol_section(data: dict) -> list[str]:
     return lines + [""]
 
 
+ENERGY_TERMS = ("damping", "friction", "wall_work", "elastic", "law_net_work")
+"""The energy columns (docs/model.md, energy ledger) the compression's budget shows."""
+
+
+def energy_budget(folder: Path) -> dict:
+    """The change of each of :data:`ENERGY_TERMS` over the compression of the run in ``folder``
+    [J], and ``ratio`` = Δ law_net_work / Δ(damping + friction)."""
+    columns = read_csv(folder / "compression" / "timeseries.csv")
+    change = {term: float(columns[term][-1] - columns[term][0]) for term in ENERGY_TERMS}
+    return {**change, "ratio": change["law_net_work"] / (change["damping"] + change["friction"])}
+
+
+def energy_rows(datasets: list[dict]) -> list[str]:
+    """The energy budget of every finished run's compression."""
+    lines = ["| run | Δ damping [J] | Δ friction [J] | Δ wall work [J] | Δ stored elastic [J] | Δ law_net_work [J] | "
+             "Δ law_net_work / Δ(damping + friction) |", "|---|---|---|---|---|---|---|"]
+    for data in datasets:
+        for variant_name, seeds in data["finished"].items():
+            for seed in seeds:
+                budget = energy_budget(data["folders"][variant_name][seed])
+                lines.append(f"| {run_name(variant_name, seed, data['protocol'])} | "
+                             + " | ".join(format(budget[term], ".3g") for term in ENERGY_TERMS)
+                             + f" | {budget['ratio']:+.2%} |")
+    return lines
+
+
+def write_energy_figure(datasets: list[dict], out_dir: Path) -> list[Path]:
+    """``energy_budget.png``: the energy terms against strain in the first finished run."""
+    folder = next((folders[seed] for data in datasets for folders in data["folders"].values()
+                   for seed in sorted(folders)), None)
+    if folder is None:
+        return []
+    columns = read_csv(folder / "compression" / "timeseries.csv")
+
+    def draw(axes):
+        for term in ENERGY_TERMS:
+            axes.plot(100 * columns["strain"], columns[term] - columns[term][0], linewidth=1.2, label=term)
+        axes.set_xlabel("strain ε1 [%]")
+        axes.set_ylabel("change since ε1 = 0 [J]")
+        axes.legend(fontsize=8)
+
+    return [write_png(out_dir / "energy_budget.png", draw, 1, f"{folder.name}: energy terms of the compression")]
+
+
 def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) -> str:
     """The text of ``results.md`` from the datasets of :func:`collect`, one per protocol."""
     cell = datasets[0]["base"]
@@ -272,7 +316,13 @@ def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) ->
     ]
     for data in datasets:
         lines += protocol_section(data)
-    lines += ["## Runs left", "", ", ".join(left) if left else "None: every run has finished."]
+    lines += ["## Energy budget of the compressions", "",
+              "Changes over each compression (`energy_budget.png`: the terms against strain in one run). The paper's "
+              "normal law is not the gradient of a potential, and `law_net_work` books its work beyond the stored "
+              "energy Σ Y A²/(2 l L) (docs/model.md, eqs. M17–M18). In a loaded packing that column also holds the "
+              "stored energy's shortfall at corner contacts (M17 gives ¾ of the work done there), so it is "
+              "an upper bound of the law's own net work, not its measurement.", "", *energy_rows(datasets), "",
+              "## Runs left", "", ", ".join(left) if left else "None: every run has finished."]
     return "\n".join(lines) + "\n"
 
 
@@ -353,7 +403,7 @@ def write(out_dir: str | Path, runs: dict | None = None, sweep_file: str = "exam
     datasets = [collect(out_dir, runs, protocol) for protocol in protocols_of(runs)]
     relative = out_dir.resolve().relative_to(ROOT) if out_dir.resolve().is_relative_to(ROOT) else out_dir
     table = atomic_write_text(out_dir / "results.md", markdown(datasets, title, sweep_file, str(relative)))
-    written = [table, *write_figures(datasets[0], out_dir)]
+    written = [table, *write_figures(datasets[0], out_dir), *write_energy_figure(datasets, out_dir)]
     for data in datasets[1:]:
         written += write_figures(data, out_dir, f"_{data['protocol']}", FIRST_FIGURES)
     return written

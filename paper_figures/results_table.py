@@ -1,9 +1,9 @@
-"""``results.md``: measured strength (peak sigma1) and stiffness of every figure variant, and
-the strength ratios next to the paper's claims (§4–5).
+"""``results.md``: measured strength (peak q, :mod:`refdem.biaxial.evaluation`) and stiffness of
+every figure variant, and the strength ratios next to the paper's claims (§4–5).
 
 Paper claims: elongation 1.0 -> 1.8 raises the strength by about 1.7; constriction 0 -> 30 %
 by about 1.5; both together by about 2.5; the peak strength coincides with the minimal volume
-(reported here as the strains of peak sigma1 and of minimal volume). Every number is the mean
+(reported here as the strains of peak q and of minimal volume). Every number is the mean
 over the seeds, with the spread (min–max) over seeds when there is more than one.
 """
 
@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from refdem.paper_figures import fig5_cell, fig7_elongation, fig9_composite, fig10_12_constriction, fig_y_quarter
-from refdem.paper_figures.biaxial_runs import base_cell, config_settings, load_curve, run_variants, strength, variant
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, run_variants, variant
+from refdem.biaxial.summary import read_summary
 from refdem.io import atomic_write_text
 
 
@@ -24,7 +25,7 @@ class VariantRow:
     """Per-seed values (S,) of one variant."""
 
     label: str
-    peak_sigma1: np.ndarray
+    peak_deviator: np.ndarray
     peak_strain: np.ndarray
     min_volume_strain: np.ndarray
     stiffness: np.ndarray
@@ -86,12 +87,12 @@ def compute(config: dict | None = None) -> dict:
     folders = run_variants(seeded, settings["out_dir"], settings["workers"], settings["scheduler"])
     rows = {}
     for name, cell in cells.items():
-        values = [strength(load_curve(folders[replace(cell, seed=seed).label])) for seed in seeds]
-        rows[name] = VariantRow(name, *(np.array([getattr(value, field) for value in values])
-                                        for field in ("peak_sigma1", "peak_strain", "min_volume_strain",
+        values = [read_summary(folders[replace(cell, seed=seed).label])["measures"] for seed in seeds]
+        rows[name] = VariantRow(name, *(np.array([value[field] for value in values], dtype=float)
+                                        for field in ("peak_deviator", "strain_at_peak", "strain_at_min_volume",
                                                       "stiffness")))
     ratios = [Ratio(claim, _name(top), _name(bottom), paper,
-                    rows[_name(top)].peak_sigma1 / rows[_name(bottom)].peak_sigma1)
+                    rows[_name(top)].peak_deviator / rows[_name(bottom)].peak_deviator)
               for claim, top, bottom, paper in _ratio_definitions(base)]
     return {"rows": rows, "ratios": ratios, "seeds": seeds, "mode": settings["mode"], "base": base}
 
@@ -112,13 +113,13 @@ def markdown(data: dict) -> str:
         f"dt = T·{base.dt_fraction:g}, σ3 = {base.side_pressure:g} N/m; seeds {list(data['seeds'])} "
         f"({len(data['seeds'])} seed{'s' if len(data['seeds']) > 1 else ''}; values are means, "
         "min–max over seeds in brackets).", "",
-        "Peak σ1 is the largest lid stress of the run (at most at the end of the run, when no peak "
-        "occurred before `max_strain`); stiffness is the slope of the linear regime (20–60 % of the peak).", "",
-        "| variant | peak σ1 [N/m] | ε1 at peak [%] | ε1 at min volume [%] | stiffness [N/m] |",
+        "Strength: peak q = max(σ1 − σ3) (`docs/biaxial.md` §5; a strain at peak of nan: q was largest at the "
+        "run's last sample); stiffness is the slope of the linear regime (20–60 % of the peak).", "",
+        "| variant | peak q [N/m] | ε1 at peak q [%] | ε1 at min volume [%] | stiffness [N/m] |",
         "|---|---|---|---|---|",
     ]
     for name, row in data["rows"].items():
-        lines.append(f"| {name} | {_spread(row.peak_sigma1, '.4g')} | {_spread(100 * row.peak_strain, '.2f')} | "
+        lines.append(f"| {name} | {_spread(row.peak_deviator, '.4g')} | {_spread(100 * row.peak_strain, '.2f')} | "
                      f"{_spread(100 * row.min_volume_strain, '.2f')} | {_spread(row.stiffness, '.3g')} |")
     lines += ["", "## Strength ratios against the paper", "",
               "| claim | numerator | denominator | paper | measured |", "|---|---|---|---|---|"]

@@ -345,24 +345,18 @@ ORIENTATION_COLOURS = "twilight"
 """Cyclic colour map of the long axes' angle (mod 180°) in ``prepared.png``."""
 
 
-def write_prepared_png(simulation, png_path: str | Path, title: str, packing: dict, dpi: int = 90) -> Path:
-    """``prepared.png``: the prepared packing (the compression's first state ``simulation``),
-    particles coloured by the angle of their long axis, black lines the normal forces (width
-    ∝ force), the wall stresses and the packing record ``packing``
-    (:func:`refdem.biaxial.evaluation.packing_record`) in the title."""
+def draw_prepared(ax, simulation):
+    """Draw the state of ``simulation`` on ``ax``: particles coloured by the angle of their long
+    axis (mod 180°), the normal forces as black lines (width ∝ force), the walls light grey;
+    returns the colour scale (a ScalarMappable, for a colour bar)."""
     from matplotlib.cm import ScalarMappable
     from matplotlib.collections import LineCollection, PolyCollection
     from matplotlib.colors import Normalize
-    from matplotlib.figure import Figure
 
-    network = contact_network(simulation)
-    picture = capture(simulation, network, 0.0)
-    model = simulation.model
-    angle = np.degrees(simulation.state.angle[model.monomer_body]) % 180.0
+    picture = capture(simulation, contact_network(simulation), 0.0)
+    angle = np.degrees(simulation.state.angle[simulation.model.monomer_body]) % 180.0
     colours = ScalarMappable(Normalize(0.0, 180.0), ORIENTATION_COLOURS)
     particles = [index for index, wall in enumerate(picture.monomer_is_wall) if not wall]
-    figure = Figure(figsize=(5.6, 5.4), layout="constrained")
-    ax = figure.subplots()
     ax.add_collection(PolyCollection([picture.polygons[index] for index in particles],
                                      facecolors=colours.to_rgba(angle[particles]), edgecolors="none"))
     ax.add_collection(PolyCollection([polygon for polygon, wall in zip(picture.polygons, picture.monomer_is_wall)
@@ -377,6 +371,18 @@ def write_prepared_png(simulation, png_path: str | Path, title: str, packing: di
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
+    return colours
+
+
+def write_prepared_png(simulation, png_path: str | Path, title: str, packing: dict, dpi: int = 90) -> Path:
+    """``prepared.png``: the prepared packing (the compression's first state ``simulation``,
+    :func:`draw_prepared`) with the packing record ``packing``
+    (:func:`refdem.biaxial.evaluation.packing_record`) in the title."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(5.6, 5.4), layout="constrained")
+    ax = figure.subplots()
+    colours = draw_prepared(ax, simulation)
     figure.colorbar(colours, ax=ax, shrink=0.6, label="long axis from the horizontal [°]")
     ax.set_title(f"{title}\nφ {packing['packing_fraction']:.3f}, h/w {packing['aspect']:.3f}, "
                  f"⟨cos 2θ⟩ {packing['orientation_order']:+.2f}, fabric a {packing['fabric_a']:.3f}, "

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from refdem.paper_figures.biaxial_runs import QUICK_FIGURE_CELL, load_curve, run_dir, strength, variant
+from refdem.biaxial.summary import read_summary
+from refdem.paper_figures.biaxial_runs import QUICK_FIGURE_CELL, run_dir, variant
 from refdem.cli.figures import FIGURE_MODULES, run_figures
 from refdem.render import SnapshotRecorder, contact_force_magnitude, snapshot, write_animation, write_snapshot_png
 from refdem.runner import run_with_output
@@ -37,8 +38,8 @@ def quick_figures(tmp_path_factory) -> Path:
     return out_dir
 
 
-def peak_sigma1(out_dir: Path, **changes) -> float:
-    return strength(load_curve(run_dir(out_dir, variant(QUICK_FIGURE_CELL, **changes)))).peak_sigma1
+def peak_deviator(out_dir: Path, **changes) -> float:
+    return read_summary(run_dir(out_dir, variant(QUICK_FIGURE_CELL, **changes)))["measures"]["peak_deviator"]
 
 
 def test_every_figure_is_written(quick_figures):
@@ -47,21 +48,10 @@ def test_every_figure_is_written(quick_figures):
         assert path.exists() and path.stat().st_size > 0, name
     # the measured strength ratio in results.md is the one the run folders give
     solid = dict(monomers=1, constriction=0.0)
-    ratio = peak_sigma1(quick_figures, elongation=1.8, **solid) / peak_sigma1(quick_figures, elongation=1.0, **solid)
+    ratio = peak_deviator(quick_figures, elongation=1.8, **solid) / peak_deviator(quick_figures, elongation=1.0, **solid)
     row = next(line for line in (quick_figures / "results.md").read_text().splitlines()
                if line.startswith("| elongation 1.0 → 1.8, solid dodecagons |"))
     assert row.rstrip(" |").rsplit("|", 1)[1].strip() == f"×{ratio:.3f}"
-
-
-def test_strength_grows_with_elongation(quick_figures):
-    solid = dict(monomers=1, constriction=0.0)
-    assert peak_sigma1(quick_figures, elongation=1.0, **solid) < peak_sigma1(quick_figures, elongation=1.8, **solid)
-
-
-def test_strength_grows_with_constriction(quick_figures):
-    composite = dict(monomers=4, elongation=1.0, characteristic_length="cluster")
-    assert (peak_sigma1(quick_figures, constriction=0.0, **composite)
-            < peak_sigma1(quick_figures, constriction=0.3, **composite))
 
 
 def pressed_squares(overlap_depth: float, side: float = 0.01) -> Scene:

@@ -14,24 +14,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
 
 from refdem.verification.suite import regenerate_command
 
 ROOT = Path(__file__).resolve().parent.parent
-MEDIUM_RUNS = ROOT / "docs" / "results" / "medium" / "runs"
-QUICK_RUNS = ROOT / "docs" / "results" / "quick" / "runs"
 PAPER = ROOT / "docs" / "results" / "paper"
+PROTOCOL_STUDY = ROOT / "docs" / "results" / "protocols"
 VERIFICATION = ROOT / "docs" / "verification"
-SAME_STRAIN = 0.25e-2
-"""Peak and minimal volume "coincide" when their strains differ by at most this (0.25 %,
-about 2.5 samples of the medium runs)."""
 
 
 @dataclass(frozen=True)
@@ -44,191 +38,34 @@ class Claim:
     generator: Callable[[], str]
 
 
-@dataclass(frozen=True)
-class RunSummary:
-    """Measured strength of one run folder: peak σ1 [N/m], strains [1] of the peak, of minimal
-    volume and of the last sample, stiffness [N/m]."""
+def verdict_table(folder: Path, runs: dict) -> str:
+    """The verdicts of the first claims per preparation protocol, in both strengths, from the
+    finished runs of ``runs`` in ``folder`` (:mod:`refdem.paper_figures.paper_report`)."""
+    from refdem.paper_figures import paper_report
 
-    peak_sigma1: float
-    peak_strain: float
-    min_volume_strain: float
-    last_strain: float
-    stiffness: float
-
-    @property
-    def peak_within_run(self) -> bool:
-        """False when σ1 is largest at the run's last sample: no peak within the run."""
-        return self.peak_strain < self.last_strain
-
-
-def summary(folder: Path) -> RunSummary:
-    from paper_figures.biaxial_runs import load_curve, strength
-
-    curve = load_curve(folder)
-    measured = strength(curve)
-    return RunSummary(measured.peak_sigma1, measured.peak_strain, measured.min_volume_strain,
-                      float(curve.strain[-1]), measured.stiffness)
-
-
-def runs(folder: Path, particles: int) -> dict:
-    """{(elongation, constriction, monomers, seed): RunSummary} of the Y = 1e7 runs in ``folder``."""
-    pattern = re.compile(rf"e([\d.]+)-c(\d+)-m(\d+)-cluster-Y1e\+07-n{particles}-s(\d+)$")
-    found = {}
-    for path in sorted(folder.iterdir()):
-        match = pattern.match(path.name)
-        if match:
-            elongation, constriction, monomers, seed = match.groups()
-            found[(float(elongation), int(constriction), int(monomers), int(seed))] = summary(path)
-    if not found:
-        raise FileNotFoundError(f"no run folders of {particles} particles in {folder}")
-    return found
-
-
-def _ratio(top: RunSummary, bottom: RunSummary) -> float:
-    return top.peak_sigma1 / bottom.peak_sigma1
-
-
-def _percent(strain: float) -> str:
-    return f"{100 * strain:.2f} %"
-
-
-def _peak_text(run: RunSummary) -> str:
-    if not run.peak_within_run:
-        return f"no peak within the run (σ1 largest at the last sample, {_percent(run.last_strain)})"
-    coincide = abs(run.peak_strain - run.min_volume_strain) <= SAME_STRAIN
-    return (f"peak at {_percent(run.peak_strain)}, minimal volume at {_percent(run.min_volume_strain)}"
-            f" ({'coincide' if coincide else 'apart'})")
-
-
-def _no_peak(count: int) -> str:
-    return f"{count} {'has' if count == 1 else 'have'} no peak within the run"
-
-
-def _label(key) -> str:
-    elongation, constriction, monomers, seed = key
-    return f"ε = {elongation:g}, c-{constriction} %, {monomers} monomer{'s' if monomers > 1 else ''}, seed {seed}"
-
-
-def medium_claims() -> str:
-    """The medium set's claims table of ``docs/results/README.md``."""
-    medium = runs(MEDIUM_RUNS, 400)
-    solid = {seed: (medium[(1.0, 0, 1, seed)], medium[(1.8, 0, 1, seed)]) for seed in (1, 2)}
-    elongation = [_ratio(high, low) for low, high in solid.values()]
-    lines = ["| claim (paper) | measured here | paper |", "|---|---|---|"]
-    lines.append(
-        "| elongation 1.0 → 1.8 raises strength (peak σ1, seeds 1 / 2: "
-        f"{solid[1][0].peak_sigma1:.4g} / {solid[2][0].peak_sigma1:.4g} → "
-        f"{solid[1][1].peak_sigma1:.4g} / {solid[2][1].peak_sigma1:.4g} N/m) | "
-        f"×{elongation[0]:.2f} / ×{elongation[1]:.2f}, mean ×{np.mean(elongation):.2f} over 2 seeds "
-        f"(1.0 → 1.4, seed 1: ×{_ratio(medium[(1.4, 0, 1, 1)], solid[1][0]):.2f}) | ×1.7 |")
-    plain, constricted = medium[(1.0, 0, 4, 1)], medium[(1.0, 30, 4, 1)]
-    lines.append(f"| constriction 0 → 30 % at ε = 1.0, four monomers ({plain.peak_sigma1:.4g} → "
-                 f"{constricted.peak_sigma1:.4g} N/m) | ×{_ratio(constricted, plain):.2f} | ×1.5 |")
-    composite = _ratio(plain, solid[1][0])
-    lines.append(f"| composite c-0 % vs solid dodecagon, ε = 1.0 ({plain.peak_sigma1:.4g} vs "
-                 f"{solid[1][0].peak_sigma1:.4g} N/m) | ×{composite:.2f}, "
-                 f"{'stronger' if composite > 1 else 'weaker'} | slightly stronger |")
-    stiffness = []
-    for seed in (1, 2):
-        series = [medium[(e, 0, 1, seed)].stiffness for e in (1.0, 1.4, 1.8) if (e, 0, 1, seed) in medium]
-        grows = all(b > a for a, b in zip(series, series[1:]))
-        stiffness.append(f"seed {seed}: {' → '.join(f'{value:.3g}' for value in series)} N/m "
-                         f"({'grows' if grows else 'falls' if series[-1] < series[0] else 'not monotonic'})")
-    lines.append(f"| stiffness grows with elongation (slope of the linear regime) | {'; '.join(stiffness)} | grows |")
-    peaks = "; ".join(f"{_label(key)}: {_peak_text(run)}" for key, run in medium.items())
-    lines.append(f"| peak strength at minimal volume | {peaks} | coincide |")
-    return "\n".join(lines)
-
-
-def quick_claims() -> str:
-    """The quick set's orderings and ratios in ``docs/results/README.md``."""
-    def run(label):
-        return summary(QUICK_RUNS / f"{label}-n100-s1")
-
-    solid_low, solid_high = run("e1-c0-m1-cluster-Y1e+07"), run("e1.8-c0-m1-cluster-Y1e+07")
-    plain, constricted = run("e1-c0-m4-cluster-Y1e+07"), run("e1-c30-m4-cluster-Y1e+07")
-
-    def ordering(low, high):
-        return "holds" if high.peak_sigma1 > low.peak_sigma1 else "fails"
-
-    constriction = [_ratio(run(f"e{e}-c30-m4-cluster-Y1e+07"), run(f"e{e}-c0-m4-cluster-Y1e+07"))
-                    for e in ("1", "1.4", "1.8")]
-    quarter = _ratio(run("e1-c30-m4-cluster-Y2.5e+06"), run("e1-c0-m4-cluster-Y2.5e+06"))
-    quick = runs(QUICK_RUNS, 100)
-    without_peak = sum(not value.peak_within_run for value in quick.values())
-    return "\n".join([
-        "Orderings tested in `tests/test_figures_quick.py` (fixed seed 1):",
-        "",
-        f"- peak σ1 grows with elongation, solid dodecagons: {solid_low.peak_sigma1:.4g} (ε = 1.0) < "
-        f"{solid_high.peak_sigma1:.4g} N/m (ε = 1.8) — {ordering(solid_low, solid_high)};",
-        f"- peak σ1 grows with constriction, four monomers, ε = 1.0: {plain.peak_sigma1:.4g} (c-0 %) < "
-        f"{constricted.peak_sigma1:.4g} N/m (c-30 %) — {ordering(plain, constricted)}, by "
-        f"{100 * (_ratio(constricted, plain) - 1):.0f} %.",
-        "",
-        f"Against the paper (ratios of peak σ1): elongation 1.0 → 1.8 ×{_ratio(solid_high, solid_low):.2f} (solid) "
-        f"and ×{_ratio(run('e1.8-c0-m4-cluster-Y1e+07'), plain):.2f} (c-0 %, four monomers), paper ×1.7; "
-        f"constriction 0 → 30 % {' / '.join(f'×{value:.3g}' for value in constriction)} at ε = 1.0 / 1.4 / 1.8, "
-        f"paper ×1.5; both together ×{_ratio(run('e1.8-c30-m4-cluster-Y1e+07'), plain):.2f}, paper ×2.5; at Y/4 the "
-        f"constriction still gives ×{quarter:.2f} (paper: the effect vanishes). The quick cells are far too small "
-        "for these ratios: the spread between neighbouring variants is larger than the effects (c-15 % at ε = 1.0 "
-        f"peaks at {run('e1-c15-m4-cluster-Y1e+07').peak_sigma1:.2g} N/m, c-30 % at {constricted.peak_sigma1:.2g} N/m), "
-        f"{without_peak} of the {len(quick)} variants at Y = 1e7 {'has' if without_peak == 1 else 'have'} no peak "
-        "within the 8 % of strain (loose, "
-        "quickly prepared packings that still compact), and peak strain and minimal-volume strain agree only for "
-        "some variants (see `quick/results.md`). These numbers test that the pipeline works; they are not a "
-        "reproduction of the paper's claims.",
-    ])
-
-
-def readme_results() -> str:
-    """The results table of ``README.md`` (medium and quick sets)."""
-    medium, quick = runs(MEDIUM_RUNS, 400), runs(QUICK_RUNS, 100)
-    elongation = [_ratio(medium[(1.8, 0, 1, seed)], medium[(1.0, 0, 1, seed)]) for seed in (1, 2)]
-    within = [run for run in medium.values() if run.peak_within_run]
-    coincide = [run for run in within if abs(run.peak_strain - run.min_volume_strain) <= SAME_STRAIN]
-    quick_within = [run for run in quick.values() if run.peak_within_run]
-    quick_coincide = [run for run in quick_within if abs(run.peak_strain - run.min_volume_strain) <= SAME_STRAIN]
-    lines = [
-        "| claim | paper | medium set: 400 particles, lid 0.01 m/s, dt = T/20, 5 % strain | quick set: 100 particles, 1 seed |",
-        "|---|---|---|---|",
-        f"| elongation 1.0 → 1.8 raises the strength | ×1.7 | ×{np.mean(elongation):.2f} (×{elongation[0]:.2f} / "
-        f"×{elongation[1]:.2f} for seeds 1 / 2) | ×{_ratio(quick[(1.8, 0, 1, 1)], quick[(1.0, 0, 1, 1)]):.2f} |",
-        f"| constriction 0 → 30 % (ε = 1.0) raises the strength | ×1.5 | "
-        f"×{_ratio(medium[(1.0, 30, 4, 1)], medium[(1.0, 0, 4, 1)]):.2f} (seed 1) | "
-        f"×{_ratio(quick[(1.0, 30, 4, 1)], quick[(1.0, 0, 4, 1)]):.2f} |",
-        f"| composite c-0 % vs solid dodecagon | slightly stronger | "
-        f"×{_ratio(medium[(1.0, 0, 4, 1)], medium[(1.0, 0, 1, 1)]):.2f} (seed 1) | "
-        f"×{_ratio(quick[(1.0, 0, 4, 1)], quick[(1.0, 0, 1, 1)]):.2f} |",
-        f"| peak strength at minimal volume (within {100 * SAME_STRAIN:g} % strain) | yes | "
-        f"{len(coincide)} of {len(medium)} runs; {_no_peak(len(medium) - len(within))} | "
-        f"{len(quick_coincide)} of {len(quick)} variants at Y = 1e7; {_no_peak(len(quick) - len(quick_within))} |",
-    ]
+    datasets = [paper_report.collect(folder, runs, protocol) for protocol in paper_report.protocols_of(runs)]
+    finished = sum(len(data["summaries"]) for data in datasets)
+    excluded = sum(len(data["excluded"]) for data in datasets)
+    left = sum(len(data["left"]) for data in datasets)
+    cell = datasets[0]["base"]
+    lines = [f"{cell.particles} particles, seeds 1–3, 10 % strain; ratio of means [95 % interval] (seeds): verdict. "
+             f"{finished} runs finished, {excluded} excluded (preparation missed an end criterion), {left} left.", "",
+             *paper_report.side_by_side(datasets)]
     return "\n".join(lines)
 
 
 def readme_paper() -> str:
-    """The verdicts of the paper-size campaign in ``README.md``: the primary measure (peak q)."""
-    from refdem.paper_figures import paper_report
+    """The verdicts of the paper-size campaign in ``README.md``, per preparation."""
     from refdem.paper_figures.paper_campaign import campaign_runs
 
-    data = paper_report.collect(PAPER, campaign_runs())
-    primary = paper_report.STRENGTH_MEASURES[0]
-    lines = ["| claim | paper | peak q = σ1 − σ3: ratio of means [95 % interval] (seeds) | verdict |",
-             "|---|---|---|---|"]
-    for claim, measure, interval, paper, outcome in paper_report.claim_rows(data):
-        if measure == primary:
-            lines.append(f"| {claim.text} | {paper} | {paper_report.interval_text(interval)} | "
-                         f"{outcome if outcome is not None else 'undecided (alternative not measured yet)'} |")
-    for claim, interval, outcome in paper_report.fluctuation_rows(data):
-        lines.append(f"| {claim.text} | grow | {paper_report.interval_text(interval)} (sd of σ1 after the peak) | "
-                     f"{outcome} |")
-    interval, outcome = paper_report.peak_at_minimal_volume(data)
-    lines.append(f"| peak strength at minimal volume: ε1 at peak q − ε1 at minimal volume | 0 | "
-                 f"{paper_report.interval_text(interval, '.2f', prefix='', unit='runs')} % strain | {outcome} |")
-    finished = sum(len(seeds) for seeds in data["finished"].values())
-    lines += ["", f"{finished} of {finished + len(data['left'])} runs of the campaign finished; the runs left are "
-              "listed in `docs/results/paper/results.md`."]
-    return "\n".join(lines)
+    return verdict_table(PAPER, campaign_runs())
+
+
+def readme_protocols() -> str:
+    """The verdicts of the 400-particle protocol study in ``README.md``, per preparation."""
+    from refdem.paper_figures.paper_campaign import protocol_study_runs
+
+    return verdict_table(PROTOCOL_STUDY, protocol_study_runs())
 
 
 def _results_by_name() -> dict:
@@ -309,10 +146,8 @@ def model_law_net_work() -> str:
 CLAIMS = [
     Claim("docs/verification/report.md", None, verification_report),
     Claim("docs/model.md", "law-net-work", model_law_net_work),
-    Claim("docs/results/README.md", "quick-claims", quick_claims),
-    Claim("docs/results/README.md", "medium-claims", medium_claims),
-    Claim("README.md", "results", readme_results),
     Claim("README.md", "paper", readme_paper),
+    Claim("README.md", "protocols", readme_protocols),
     Claim("README.md", "verification", readme_verification),
 ]
 """Registered (document, block, generator) triples."""

@@ -49,9 +49,10 @@ def compression_simulation(cell: BiaxialCell, prepared: Prepared, engine: str | 
 
 
 def compress(cell: BiaxialCell, out_dir: str | Path, prepared: Prepared, engine: str | None = None,
-             progress: bool = False, on_output=None, preparation_dt: float | None = None) -> RunResult:
-    """Run (or resume) the compression of ``prepared`` to ``max_strain`` in
-    ``out_dir/compression/``; returns the RunResult.
+             progress: bool = False, on_output=None, preparation_dt: float | None = None,
+             step_limit: int | None = None) -> RunResult:
+    """Run (or resume) the compression of ``prepared`` to ``max_strain`` (or to step
+    ``step_limit``, if that comes first) in ``out_dir/compression/``; returns the RunResult.
 
     ``on_output(simulation, rows)`` is called at step 0 and after every CSV row (pictures,
     ParaView files; see :func:`refdem.runner.run_with_output`).
@@ -59,6 +60,8 @@ def compress(cell: BiaxialCell, out_dir: str | Path, prepared: Prepared, engine:
     simulation = compression_simulation(cell, prepared, engine, preparation_dt)
     initial_height = LAYOUT.inner_size(prepared.handover.state.position)[1]
     steps = int(math.ceil(cell.max_strain * initial_height / cell.lid_speed / simulation.dt))
+    if step_limit is not None:
+        steps = min(steps, step_limit)
 
     def describe(simulation):
         return f"compression, strain {(initial_height - LAYOUT.inner_size(simulation.state.position)[1]) / initial_height:.4f}"

@@ -270,12 +270,15 @@ class Prepared:
 PREPARED = "prepared.npz"
 
 
-def prepare(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, progress: bool = False) -> Prepared:
+def prepare(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, progress: bool = False,
+            step_limit: int | None = None) -> Prepared | None:
     """Run (or reload, or resume) the preparation protocol ``cell.preparation`` in
     ``out_dir/preparation/<stage>/``; the prepared packing goes to ``out_dir/prepared.npz``.
 
     Returns the :class:`Prepared` packing whether or not it met its end criteria (see
-    :attr:`Prepared.held`); the caller decides what a failed preparation means.
+    :attr:`Prepared.held`); the caller decides what a failed preparation means. With
+    ``step_limit``, the preparation stops at that step at the latest and returns None if it
+    has not ended by then (``refdem rerun``).
     """
     out_dir = Path(out_dir)
     if (out_dir / PREPARED).exists():
@@ -285,7 +288,9 @@ def prepare(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, p
     handover, stages = protocol.start(cell), {}
     for stage in protocol.stages(cell):
         handover, stages[stage.setting.name] = run_stage(cell, stage, handover, out_dir, cell.max_settle_time,
-                                                         engine=engine, progress=progress)
+                                                         engine=engine, progress=progress, step_limit=step_limit)
+        if stages[stage.setting.name].get("cut"):
+            return None
     relaxation_folder = out_dir / "preparation" / "relaxation"
     columns = read_csv(relaxation_folder / "timeseries.csv")
     inside = criteria.window_rows(columns["time"], criteria.WINDOW)

@@ -191,12 +191,15 @@ class Stage:
 
 
 def run_stage(cell: BiaxialCell, stage: Stage, previous: Handover | StartBox, out_dir: Path, deadline: float,
-              engine: str | None = None, progress: bool = False) -> tuple[Handover, dict]:
+              engine: str | None = None, progress: bool = False,
+              step_limit: int | None = None) -> tuple[Handover, dict]:
     """Run ``stage`` from ``previous`` in ``out_dir / stage.setting.name`` until its end
     condition holds, ``stage.max_time`` has passed or the preparation's time reaches
-    ``deadline`` [s]; returns its last state and ``{"ended": bool, "seconds": ...}``.
+    ``deadline`` [s]; returns its last state and ``{"ended", "start_time", "seconds"}``.
 
-    A stage that has ended before (its ``stage_end.npz`` exists) is not run again.
+    A stage that has ended before (its ``stage_end.npz`` exists) is not run again. With
+    ``step_limit`` the stage stops at that step (counted from the preparation's start) at the
+    latest; a stage cut short so is not saved as ended, and its record has ``"cut": True``.
     """
     folder = Path(out_dir) / stage.setting.name
     if (folder / STAGE_END).exists():
@@ -206,6 +209,9 @@ def run_stage(cell: BiaxialCell, stage: Stage, previous: Handover | StartBox, ou
     end_time = min(start_time + stage.max_time, deadline)
     steps = simulation.state.step + max(int(round((end_time - start_time) / simulation.dt)), 0)
     steps -= (steps - simulation.state.step) % stage.setting.output_every
+    cut = step_limit is not None and step_limit < steps
+    if cut:
+        steps = step_limit
     recent = RecentRows(stage.window)
     ended = []
 
@@ -227,5 +233,7 @@ def run_stage(cell: BiaxialCell, stage: Stage, previous: Handover | StartBox, ou
                              describe=lambda s: f"{stage.setting.name}, t = {s.state.time:.3f} s")
     handover = Handover(simulation.state, servo_bodies(simulation), previous.wall_length)
     extra = {"ended": bool(ended), "start_time": start_time, "seconds": result.seconds}
+    if cut and not ended:
+        return handover, {**extra, "cut": True}
     handover.save(folder / STAGE_END, **extra)
     return handover, extra

@@ -125,11 +125,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_other_commands(commands) -> None:
-    """verify / accuracy / figures / sweep register themselves from their own modules."""
-    from refdem.cli import conformance, figures, verify
+    """verify / accuracy / figures / sweep / rerun / conformance register themselves from their
+    own modules."""
+    from refdem.cli import conformance, figures, rerun, verify
 
     verify.register(commands)
     figures.register(commands)
+    rerun.register(commands)
     conformance.register(commands)
 
 

@@ -55,6 +55,10 @@ EXAMPLES: dict[str, tuple[tuple[str, str], ...]] = {
         ("refdem sweep examples/sweep_paper.toml --scheduler tcp://HOST:8786 --out paper",
          "the paper campaign on a Dask cluster"),
     ),
+    "rerun": (
+        ("refdem rerun docs/results/paper/runs/solid-e1.0-isotropic-seed1 --steps 3000",
+         "repeat the first 3000 steps of a committed run; exit 1 if a CSV row differs"),
+    ),
     "conformance": (
         ("refdem conformance examples.conformance.shapely_overlap:shapely_overlap",
          "check an overlap function against the reference kit"),

@@ -17,7 +17,7 @@ import math
 import multiprocessing
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -202,19 +202,33 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
     else:
         processes = min(workers, len(pending))
         threads = max(1, (os.cpu_count() or 1) // processes)
+        queue = iter(pending)
+        futures = {}
+
+        def submit_next(pool) -> None:
+            for name, cell in queue:
+                futures[pool.submit(run_one, cell, folders[name], engine, threads, cell.label in animate)] = name
+                return
+
         # forkserver: a parent that has run the compiled engine holds OpenMP threads, and forking it is unsafe
         with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("forkserver")) as pool:
-            futures = {pool.submit(run_one, cell, folders[name], engine, threads, cell.label in animate): name
-                       for name, cell in pending}
+            # one run per worker in flight, the next submitted when one ends: nothing waits in the
+            # pool's queue, so a worker whose run a stop interrupted has no queued run to take
+            for _ in range(processes):
+                submit_next(pool)
             try:
                 with termination_as_interrupt():
-                    for future in as_completed(futures):
-                        try:
-                            future.result()
-                        except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
-                            failed(futures[future], error)
+                    while futures:
+                        done, _ = wait(futures, return_when=FIRST_COMPLETED)
+                        for future in done:
+                            name = futures.pop(future)
+                            try:
+                                future.result()
+                            except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
+                                failed(name, error)
+                            submit_next(pool)
             except KeyboardInterrupt:
-                _stop_workers(pool, futures)
+                _stop_workers(pool)
                 raise RunInterrupted("sweep interrupted: every running run wrote its checkpoint; run the same "
                                      "command again to resume") from None
     if failures:
@@ -226,18 +240,17 @@ WORKER_STOP_SECONDS = 10.0
 """How long a stopped worker has to write its checkpoint before it is told again."""
 
 
-def _stop_workers(pool: ProcessPoolExecutor, futures) -> None:
-    """End a sweep's local runs: the queued ones are cancelled, and every worker gets SIGTERM,
-    on which its run writes a checkpoint and ends (:func:`refdem.runner.run_with_output`).
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """End a sweep's local runs: every worker gets SIGTERM, on which its run writes a checkpoint
+    and ends (:func:`refdem.runner.run_with_output`), and again every
+    :data:`WORKER_STOP_SECONDS` until all have ended. Only the runs in flight were submitted, so
+    a worker whose run ends has no queued run to take.
 
     The workers are children of the forkserver, not of this process, so without this they
-    would outlive it and go on with the runs already queued for them.
+    would outlive it.
     """
-    for future in futures:
-        future.cancel()
     workers = list(pool._processes.values())  # the executor's own handles on its workers
     while any(worker.is_alive() for worker in workers):
-        # again until all have ended: a worker whose run ended may have taken a queued one
         for worker in workers:
             if worker.is_alive():
                 worker.terminate()

@@ -183,7 +183,7 @@ def write_observables_png(csv_path: str | Path, png_path: str | Path, title: str
     fabric_axes.set_ylabel("fabric anisotropy")
     fabric_axes.set_xlabel("strain ε1 [%]")
     fabric_axes.legend(fontsize=8)
-    return write_figure_png(png_path, figure)
+    return write_figure_png(png_path, figure, colours=64)
 
 
 def _pair_lines(picture: NetworkPicture):
@@ -276,7 +276,7 @@ def write_rose_png(pictures: dict[str, NetworkPicture], png_path: str | Path, ti
         ax.tick_params(labelsize=7)
     axes[-1].legend(fontsize=7, loc="lower right", bbox_to_anchor=(1.15, -0.12))
     figure.suptitle(f"{title}: contact-normal directions (share per {360 / ROSE_BINS:.0f}° bin)", fontsize=9)
-    return write_figure_png(png_path, figure)
+    return write_figure_png(png_path, figure, colours=64)
 
 
 def write_force_distribution_png(pictures: dict[str, NetworkPicture], png_path: str | Path, title: str) -> Path:
@@ -308,7 +308,7 @@ def write_force_distribution_png(pictures: dict[str, NetworkPicture], png_path: 
     ax.set_ylabel("probability density")
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
-    return write_figure_png(png_path, figure)
+    return write_figure_png(png_path, figure, colours=64)
 
 
 def write_compression_gif(folder: str | Path, gif_path: str | Path, title: str) -> Path:

@@ -171,6 +171,7 @@ def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path):
     assert {path: path.stat().st_mtime_ns for path in tmp_path.rglob("*") if path.is_file()} == files  # no worker left
     assert list(tmp_path.glob("runs/*/**/checkpoint.npz"))
     assert not all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
+    assert not run_dir(tmp_path, cells[2]).exists()  # no worker took the queued third run
     run_variants(cells, tmp_path, workers=2)
     assert all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
 

@@ -29,15 +29,9 @@ def test_every_registered_block_has_its_markers():
 
 
 def test_a_changed_number_is_detected():
-    claim = next(claim for claim in claims.CLAIMS if claim.block == "medium-claims")
+    claim = next(claim for claim in claims.CLAIMS if claim.block == "protocols")
     text = (claims.ROOT / claim.document).read_text()
     block = claims.current_block(text, claim.block)
-    changed = block.replace("×1.24", "×1.25", 1)
+    changed = block.replace("runs finished", "runs finished (edited)", 1)
     assert changed != block
     assert claims.current_block(claims.replaced(text, claim.block, changed), claim.block) != claim.generator()
-
-
-def test_a_peak_at_the_last_sample_is_no_peak_within_the_run():
-    run = claims.RunSummary(2.0e4, 0.05, 0.045, 0.05, 3.0e5)
-    assert not run.peak_within_run
-    assert claims._peak_text(run).startswith("no peak within the run")

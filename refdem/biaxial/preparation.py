@@ -26,6 +26,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -166,11 +167,11 @@ class Protocol:
     """
 
     name: str
-    start: object
-    stages: object
+    start: Callable[[BiaxialCell], StartBox]
+    stages: Callable[[BiaxialCell], tuple[Stage, ...]]
 
 
-def isotropic_start(cell: BiaxialCell) -> Handover:
+def isotropic_start(cell: BiaxialCell) -> StartBox:
     """The loose grid of the most nearly square shape, the box on its bounding box."""
     particles = generate(cell)
     columns = square_columns(cell.particles)
@@ -196,7 +197,7 @@ def deposit_width(cell: BiaxialCell) -> float:
     return math.sqrt(generate(cell).solid_area / DEPOSIT_PACKING_FRACTION)
 
 
-def deposited_start(cell: BiaxialCell) -> Handover:
+def deposited_start(cell: BiaxialCell) -> StartBox:
     """A tall loose grid centred between side walls :func:`deposit_width` apart."""
     particles = generate(cell)
     width = deposit_width(cell)

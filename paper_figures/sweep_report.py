@@ -11,18 +11,19 @@ from pathlib import Path
 
 from refdem.paper_figures.biaxial_runs import load_curve, plot_curves, write_png
 from refdem.biaxial.cell import BiaxialCell
-from refdem.io import atomic_write_text, read_csv
-from refdem.metrics import compression_measures
+from refdem.biaxial.summary import read_summary
+from refdem.io import atomic_write_text
+from refdem.metrics import Measures
 
 
 def compute(runs: dict[str, BiaxialCell], out_dir: str | Path) -> dict:
     """name -> (cell, Curve, Measures) of the finished runs ``runs`` (folder name -> cell) in
-    ``out_dir/runs`` (the measures of the compression CSV; no preparation measures)."""
+    ``out_dir/runs``; the measures are those of each run's ``summary.json``
+    (:mod:`refdem.biaxial.evaluation`)."""
     data = {}
     for name, cell in runs.items():
         folder = Path(out_dir) / "runs" / name
-        columns = read_csv(folder / "compression" / "timeseries.csv")
-        data[name] = (cell, load_curve(folder), compression_measures(columns, math.nan, 1.0, math.nan))
+        data[name] = (cell, load_curve(folder), Measures(**read_summary(folder)["measures"]))
     return data
 
 

@@ -74,3 +74,33 @@ def test_a_committed_run_of_this_machine_code_repeats_its_first_steps(tmp_path):
     comparison = rerun(folder, 3000, scratch=tmp_path)
     assert comparison.identical, comparison.difference
     assert comparison.rows >= 12
+
+
+@pytest.mark.parametrize("folder", RUNS, ids=[f"{path.parent.parent.name}/{path.name}" for path in RUNS])
+def test_every_summary_measure_is_what_the_evaluation_gives_from_the_csv(folder):
+    from refdem.biaxial.cell import BiaxialCell
+    from refdem.biaxial.evaluation import run_measures
+    from refdem.biaxial.generation import generate
+    from refdem.io import read_csv
+
+    summary = read_summary(folder)
+    measures = run_measures(read_csv(folder / "compression" / "timeseries.csv"),
+                            generate(BiaxialCell(**summary["cell"])).solid_area)
+    for name, value in summary["measures"].items():
+        assert getattr(measures, name) == pytest.approx(value, rel=1e-12, nan_ok=True), name
+
+
+SETS = {"paper": "examples/sweep_paper.toml", "protocols": "examples/sweep_protocols.toml"}
+
+
+@pytest.mark.parametrize("name", [name for name in SETS if (RESULTS / name / "results.md").exists()])
+def test_each_results_page_is_what_its_report_writes_from_the_committed_runs(name):
+    from refdem.campaigns.sweep_file import read_sweep
+    from refdem.paper_figures import paper_report
+
+    sweep = read_sweep(ROOT / SETS[name])
+    folder = RESULTS / name
+    datasets = [paper_report.collect(folder, sweep.runs, protocol) for protocol in paper_report.protocols_of(sweep.runs)]
+    expected = paper_report.markdown(datasets, paper_report.TITLES[Path(SETS[name]).stem], SETS[name],
+                                     f"docs/results/{name}")
+    assert (folder / "results.md").read_text() == expected

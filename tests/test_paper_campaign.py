@@ -4,7 +4,7 @@ synthetic runs with known ratios."""
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -52,7 +52,9 @@ def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, 
     volume = 1.0 - 0.01 * strain + 0.2 * np.maximum(strain - 0.03, 0) ** 2
     write_csv(folder / "compression" / "timeseries.csv",
               [{"step": index, "strain": strain[index], "sigma1": sigma1[index], "sigma3_left": 1e4,
-                "sigma3_right": 1e4, "volume": volume[index]} for index in range(len(strain))])
+                "sigma3_right": 1e4, "volume": volume[index], "damping": 0.01 * index, "friction": index,
+                "wall_work": 1.1 * index, "elastic": 3.0, "law_net_work": -0.001 * index}
+               for index in range(len(strain))])
     measures = {name: 1.0 for name in MEASURE_NAMES}
     measures.update(peak_deviator=peak_deviator, residual_deviator=0.5 * peak_deviator,
                     peak_sigma1=peak_deviator + 1e4, fluctuation=fluctuation, strain_at_peak=0.03,
@@ -110,9 +112,22 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
     assert "solid-e1.0-isotropic-seed1" not in left
     assert (tmp_path / "fig7_elongation.png").stat().st_size > 10_000
     assert (tmp_path / "fig7_elongation_deposited.png").stat().st_size > 10_000
+    assert "| solid-e1.0-isotropic-seed1 | 1 | 100 | 110 | 0 | -0.1 | -0.10% |" in text  # the energy budget
     assert not (tmp_path / "fig11_constriction_e1.4.png").exists()  # no finished run to show
 
 
 def test_paper_figures_refuse_options_that_would_be_ignored(tmp_path, capsys):
     assert main(["figures", "--paper", "--seeds", "1", "--out", str(tmp_path)]) == 2
     assert "--seeds: --paper runs nothing" in capsys.readouterr().err
+
+
+def test_the_command_lines_paper_cell_is_the_campaigns_cell():
+    from refdem.biaxial import cell
+    from refdem.cli.biaxial import cell_from_arguments
+    from refdem.cli import build_parser
+
+    arguments = build_parser().parse_args(["run", "biaxial", "--paper"])
+    assert cell_from_arguments(arguments) == cell.PAPER_CELL
+    assert paper_campaign.PAPER_CELL is cell.PAPER_CELL
+    solid = paper_campaign.campaign_runs()["solid-e1.0-isotropic-seed1"]
+    assert solid == replace(cell.PAPER_CELL, max_overlap_fraction=paper_campaign.GUARD)

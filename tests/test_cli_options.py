@@ -21,6 +21,7 @@ import refdem.verification.accuracy_cost
 import refdem.verification.suite
 from refdem import paper_figures, runner, verification
 from refdem.biaxial.cell import QUICK_CELL, BiaxialCell, cell_from_table
+from refdem.biaxial import rerun as rerun_module
 from refdem.cli import biaxial as biaxial_cli
 from refdem.cli import figures as figures_cli
 from refdem.cli import build_parser, main
@@ -67,6 +68,7 @@ def recorders(monkeypatch):
         "plot_stress_strain": Recorder(lambda csv, png, title: png),
         "write_run_pictures": Recorder([]),
         "write_prepared_picture": Recorder(Path("prepared.png")),
+        "rerun": Recorder(rerun_module.Comparison(12, ("compression",), None)),
         "write_shape_figures": Recorder([]),
         "run_suite": Recorder([]),
         "run_study": Recorder("summary"),
@@ -79,6 +81,7 @@ def recorders(monkeypatch):
     monkeypatch.setattr(biaxial_cli, "plot_stress_strain", found["plot_stress_strain"])
     monkeypatch.setattr(biaxial_cli, "write_run_pictures", found["write_run_pictures"])
     monkeypatch.setattr(biaxial_cli, "write_prepared_picture", found["write_prepared_picture"])
+    monkeypatch.setattr(rerun_module, "rerun", found["rerun"])
     monkeypatch.setattr(paper_figures.shape_figures, "write_shape_figures", found["write_shape_figures"])
     monkeypatch.setattr(verification.suite, "run_suite", found["run_suite"])
     monkeypatch.setattr(verification.accuracy_cost, "run_study", found["run_study"])
@@ -386,6 +389,26 @@ def check_sweep_scheduler(recorders, tmp_path, capsys):
     assert sweep_call(recorders, "--out", str(tmp_path), "--scheduler", "tcp://h:1")[3] == "tcp://h:1"
 
 
+# ---------------------------------------------------------------- rerun
+
+
+def check_rerun_run(recorders, tmp_path, capsys):
+    assert main(["rerun", str(tmp_path)]) == 0
+    assert recorders["rerun"].last[0][0] == str(tmp_path)
+    assert "repeat bit for bit (12 CSV rows of compression)" in capsys.readouterr().out
+
+
+def check_rerun_steps(recorders, tmp_path, capsys):
+    main(["rerun", str(tmp_path)])
+    assert recorders["rerun"].last[0][1] == 3000
+    main(["rerun", str(tmp_path), "--steps", "40"])
+    assert recorders["rerun"].last[0][1] == 40
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stopped:
+        main(["rerun", str(tmp_path), "--steps", "0"])
+    assert stopped.value.code == 2 and "argument --steps: must be a positive integer, got '0'" in capsys.readouterr().err
+
+
 # ---------------------------------------------------------------- conformance
 
 
@@ -433,6 +456,8 @@ CHECKS = {
     ("run", "--paper"): check_run_paper,
     ("verify", "--quick"): check_verify_quick,
     ("verify", "--full"): check_verify_full,
+    ("rerun", "run"): check_rerun_run,
+    ("rerun", "--steps"): check_rerun_steps,
     ("verify", "--out"): check_verify_out,
     ("verify", "--engine"): check_verify_engine,
     ("accuracy", "--out"): check_accuracy_out,

@@ -52,14 +52,16 @@ from refdem.observables import contact_network, love_weber_stress
 from refdem.verification import core
 
 CELLS = {
-    "quick": BiaxialCell(particles=40, lid_speed=0.025, max_strain=0.04, dt_fraction=0.1, output_every=100,
-                         min_settle_time=0.1, max_settle_time=0.4, settle_speed=1.0e-2),
-    "full": BiaxialCell(particles=400, lid_speed=0.01, max_strain=0.05, output_every=500, max_settle_time=1.0),
+    "quick": BiaxialCell(particles=36, lid_speed=0.025, max_strain=0.04, dt_fraction=0.1, output_every=100,
+                         max_settle_time=1.0, servo_mass_factor=0.02),
+    "full": BiaxialCell(particles=400, lid_speed=0.01, max_strain=0.05, output_every=500),
 }
-"""The cells compressed: quick like the figures' quick cell but smaller; full like the medium
-result set (docs/results: 400 particles at the paper's lid speed and time step, to 5 %)."""
+"""The cells compressed, each prepared to every end criterion (docs/biaxial.md §3): quick like
+the figures' quick cell but smaller (a 6 × 6 grid, so the isotropic protocol's homothetic
+approach starts square), with a servo heavier than the paper's, which would let so light a
+cell's walls oscillate; full at 400 particles, the paper's lid speed and time step, to 5 %."""
 
-FLOOR, LID, LEFT, RIGHT = 0, 1, 2, 3
+FLOOR, LID, LEFT, RIGHT = LAYOUT.walls
 
 
 def separation_terms(simulation) -> dict:

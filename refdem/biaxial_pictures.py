@@ -214,8 +214,13 @@ def draw_force_chains(picture: NetworkPicture, ax, largest_force: float, view) -
     segments, force = _pair_lines(picture)
     ax.add_collection(LineCollection(segments, linewidths=WIDEST_LINE * force / largest_force, colors=CHAIN_COLOUR,
                                      capstyle="round"))
-    lower, upper = view
-    margin = 0.04 * float(np.max(upper - lower))
+    _frame(ax, *view, 0.04)
+
+
+def _frame(ax, lower, upper, margin_fraction: float) -> None:
+    """Show the box from ``lower`` to ``upper`` (2,) [m] with a margin of ``margin_fraction`` of
+    its larger side, to scale and without ticks."""
+    margin = margin_fraction * float(np.max(upper - lower))
     ax.set_xlim(lower[0] - margin, upper[0] + margin)
     ax.set_ylim(lower[1] - margin, upper[1] + margin)
     ax.set_aspect("equal")
@@ -364,13 +369,7 @@ def draw_prepared(ax, simulation):
     segments, force = _pair_lines(picture)
     ax.add_collection(LineCollection(segments, linewidths=WIDEST_LINE * force / (force.max(initial=0.0) or 1.0),
                                      colors="black", capstyle="round"))
-    lower, upper = _particle_bounds(picture)
-    margin = 0.05 * float(np.max(upper - lower))
-    ax.set_xlim(lower[0] - margin, upper[0] + margin)
-    ax.set_ylim(lower[1] - margin, upper[1] + margin)
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
+    _frame(ax, *_particle_bounds(picture), 0.05)
     return colours
 
 

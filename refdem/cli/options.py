@@ -28,43 +28,30 @@ def refuse_given(arguments, names, reason: str) -> None:
         raise ValueError(f"{', '.join(given)}: {reason}")
 
 
+def _positive(text: str, convert, kind: str):
+    """``convert(text)`` if it is a number above 0 (NaN is not), else ArgumentTypeError."""
+    try:
+        value = convert(text)
+    except ValueError:
+        value = None
+    if value is None or not value > 0:
+        raise argparse.ArgumentTypeError(f"must be a positive {kind}, got {text!r}")
+    return value
+
+
 def positive_integer(text: str) -> int:
     """The argparse type of an option that takes a positive integer.
-
-    Parameters
-    ----------
-    text : str
-        The option's value as given.
-
-    Returns
-    -------
-    int
 
     Raises
     ------
     argparse.ArgumentTypeError
         If ``text`` is not an integer or not positive; argparse prefixes the option's name.
     """
-    try:
-        value = int(text)
-    except ValueError:
-        value = None
-    if value is None or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
-    return value
+    return _positive(text, int, "integer")
 
 
 def positive_number(text: str) -> float:
     """The argparse type of an option that takes a positive number.
-
-    Parameters
-    ----------
-    text : str
-        The option's value as given.
-
-    Returns
-    -------
-    float
 
     Raises
     ------
@@ -72,10 +59,4 @@ def positive_number(text: str) -> float:
         If ``text`` is not a number or not positive (NaN included); argparse prefixes the
         option's name.
     """
-    try:
-        value = float(text)
-    except ValueError:
-        value = None
-    if value is None or not value > 0:
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
+    return _positive(text, float, "number")

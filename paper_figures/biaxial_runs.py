@@ -37,14 +37,16 @@ from refdem.simulation import Simulation, SimulationError, preferred_engine
 
 QUICK_FIGURE_CELL = replace(
     QUICK_CELL, particles=100, lid_speed=0.025, max_strain=0.08, dt_fraction=0.1, output_every=100,
-    max_settle_time=1.0, max_overlap_fraction=0.5,
+    max_settle_time=1.0, max_overlap_fraction=0.5, servo_mass_factor=0.01,
 )
 """CI size, derived from the quick cell of ``refdem run biaxial`` (:data:`refdem.biaxial.QUICK_CELL`):
 the quick figure set runs 19 variants in the test suite, so each is smaller and faster:
 100 particles, lid 0.025 m/s to 8 % strain, dt = T/10, and the campaign's runaway-overlap
 guard of 0.5 (at 0.25 the Y/4 clusters stop at 5 % strain on a physical lid overlap,
-docs/biaxial.md §6). The isotropic protocol prepares such a cell to every end criterion in
-about 0.4 s of simulated time.
+docs/biaxial.md §6), and five times the paper's servo mass: with the paper's, the servo of a
+cell this light oscillates against the stiffer contacts of the monomer characteristic length
+and never holds σ3 (docs/biaxial.md §3.1). The isotropic protocol prepares such a cell to
+every end criterion in about 0.4 s of simulated time.
 One run (c-30 %, elongation 1.8, four monomers, to 5 % at 0.025 m/s) took 44 s on the
 shared 2-core machine.
 """

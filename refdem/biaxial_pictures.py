@@ -352,7 +352,8 @@ ORIENTATION_COLOURS = "twilight"
 
 def draw_prepared(ax, simulation):
     """Draw the state of ``simulation`` on ``ax``: particles coloured by the angle of their long
-    axis (mod 180°), the normal forces as black lines (width ∝ force), the walls light grey;
+    axis (mod 180°), the normal forces as black lines (width ∝ force; the widest
+    :data:`WIDEST_LINE` up to 400 particles, thinner as 1/√N above), the walls light grey;
     returns the colour scale (a ScalarMappable, for a colour bar)."""
     from matplotlib.cm import ScalarMappable
     from matplotlib.collections import LineCollection, PolyCollection
@@ -367,7 +368,8 @@ def draw_prepared(ax, simulation):
     ax.add_collection(PolyCollection([polygon for polygon, wall in zip(picture.polygons, picture.monomer_is_wall)
                                       if wall], facecolors=WALL_COLOUR, edgecolors="none"))
     segments, force = _pair_lines(picture)
-    ax.add_collection(LineCollection(segments, linewidths=WIDEST_LINE * force / (force.max(initial=0.0) or 1.0),
+    widest = WIDEST_LINE * min(1.0, 20.0 / np.sqrt(len(simulation.model.free)))
+    ax.add_collection(LineCollection(segments, linewidths=widest * force / (force.max(initial=0.0) or 1.0),
                                      colors="black", capstyle="round"))
     _frame(ax, *_particle_bounds(picture), 0.05)
     return colours

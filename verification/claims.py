@@ -55,7 +55,7 @@ def verdict_table(folder: Path, runs: dict) -> str:
 
 
 def readme_paper() -> str:
-    """The verdicts of the paper-size campaign in ``README.md``, per preparation."""
+    """The verdicts of the paper-size campaign in ``docs/results/paper/README.md``, per preparation."""
     from refdem.paper_figures.paper_campaign import campaign_runs
 
     return verdict_table(PAPER, campaign_runs())
@@ -146,7 +146,7 @@ def model_law_net_work() -> str:
 CLAIMS = [
     Claim("docs/verification/report.md", None, verification_report),
     Claim("docs/model.md", "law-net-work", model_law_net_work),
-    Claim("README.md", "paper", readme_paper),
+    Claim("docs/results/paper/README.md", "verdicts", readme_paper),
     Claim("README.md", "protocols", readme_protocols),
     Claim("README.md", "verification", readme_verification),
 ]

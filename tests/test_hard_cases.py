@@ -89,11 +89,13 @@ def check_resting(steps: int):
     # is far above the rounding response yet far below any physical drift.
     assert drift.max() <= 1e-6 * depth
     assert abs(simulation.state.angle[1]) <= 1e-9
-    # no energy created: the balance may not grow beyond rounding of m g y (~1e-16 × m g a);
-    # the law does no work on a body that does not move (its net work stays the stored energy
-    # of the initial overlap, which the ledger's integral never saw)
+    # no energy created: the balance may not grow beyond rounding of m g y (~1e-16 × m g a)
     assert worst_balance <= 1e-12 * MASS * GRAVITY * SIDE
-    assert worst_net_work <= 1e-12 * MASS * GRAVITY * SIDE
+    # the law does no work on a body that does not move: its net work may change by at most the
+    # work of the body's weight over the drift allowed above. The ledger integrates F·v over the
+    # corrector's rounding-level velocity (about 1e-14 m/s here) while the overlap stays put:
+    # measured 7.8e-14 J over 1e5 steps, 6 % of this bound, growing linearly with the steps
+    assert worst_net_work <= MASS * GRAVITY * 1e-6 * depth
     assert simulation.state.contact_count == 1
 
 

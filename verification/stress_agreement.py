@@ -45,7 +45,6 @@ from pathlib import Path
 
 import numpy as np
 
-from refdem import shapes
 from refdem.biaxial.cell import LAYOUT, BiaxialCell
 from refdem.biaxial.pipeline import run_cell
 from refdem.observables import contact_network, love_weber_stress

@@ -18,11 +18,6 @@ from refdem.bodies import make_body_template
 from refdem import shapes
 from refdem.scene import BodySpec, ContactLaw, Integration, Output, Scene
 
-WALL_KINDS = ("fixed", "driven", "pressure")
-"""How a wall moves: not at all, at the velocity of the state (set by its stage), or by the
-pressure servo with σ3 (paper eqs. 4–5)."""
-
-
 @dataclass(frozen=True)
 class StageSetting:
     """What distinguishes one stage's scene from another's.
@@ -36,7 +31,8 @@ class StageSetting:
     friction : bool
         The cell's Coulomb coefficient μ; False: μ = 0.
     lid, sides : {"fixed", "driven", "pressure"}
-        How the lid and the two side walls move.
+        How the lid and the two side walls move: not at all, at the velocity of the state (set
+        by the stage's wall control), or by the pressure servo with σ3 (paper eqs. 4–5).
     output_every : int
         Steps between two CSV rows (and between two decisions of a stage's wall control).
     """

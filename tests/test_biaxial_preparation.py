@@ -4,14 +4,17 @@ preparation does not compress, and both protocols bring a small cell to rest."""
 import json
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from refdem.biaxial.cell import BiaxialCell
+from refdem.biaxial.cell import LAYOUT, BiaxialCell
 from refdem.biaxial.criteria import PreparationFailed, measured_criteria
 from refdem.biaxial.pipeline import run_cell
-from refdem.biaxial.preparation import PROTOCOLS, prepare
+from refdem.biaxial.generation import generate
+from refdem.biaxial.preparation import PROTOCOLS, deposited_stages, deposited_start, lid_above_deposit, prepare
+from refdem.biaxial.stages import Handover, stage_simulation
 from refdem.biaxial.summary import in_verdicts, read_summary
 
 SIGMA3, LID_SPEED = 1.0e4, 0.01
@@ -88,6 +91,23 @@ def test_every_protocol_brings_a_small_cell_to_rest_under_the_lid(tmp_path, prot
     prepared = prepare(BiaxialCell(**{**SMALL_CELL.__dict__, "preparation": protocol}), tmp_path)
     assert prepared.held, [str(criterion) for criterion in prepared.criteria]
     assert list(prepared.stages)[-1] == "preparation/relaxation"
+
+
+def test_the_deposited_lid_starts_just_above_the_highest_grain_and_is_never_raised():
+    cell = BiaxialCell(**{**SMALL_CELL.__dict__, "preparation": "deposited"})
+    box = deposited_start(cell)
+    handover = Handover(stage_simulation(cell, deposited_stages(cell)[0].setting, box, "vectorized").state,
+                        np.zeros(0, dtype=int), box.wall_length)
+    fallen = handover.state.position.copy()
+    fallen[LAYOUT.first_particle:, 1] *= 0.5  # a deposit half as tall as the grid
+    handover = replace(handover, state=replace(handover.state, position=fallen))
+    lowered = lid_above_deposit(cell)(handover).state.position
+    lid_face = lowered[LAYOUT.lid, 1] - 0.5 * LAYOUT.thickness
+    assert lid_face == pytest.approx(fallen[LAYOUT.first_particle:, 1].max() + 0.5 * generate(cell).spacing)
+    moved = np.any(lowered != fallen, axis=1)
+    assert moved.tolist() == [index == LAYOUT.lid for index in range(len(fallen))]
+    again = lid_above_deposit(cell)(replace(handover, state=replace(handover.state, position=lowered)))
+    assert np.array_equal(again.state.position, lowered)
 
 
 UNFINISHED_CELL = BiaxialCell(**{**SMALL_CELL.__dict__, "max_settle_time": 0.1})

@@ -16,15 +16,15 @@ The protocols (identical for every shape variant, seeded through the cell):
   packing carries half of σ3; the servo then compacts it to σ3; then gravity and friction
   come on and it relaxes under the servo.
 - ``deposited``: the particles rain under gravity, frictionless, into a box whose width gives
-  a square packing; the lid comes down onto the deposit; then friction comes on and it
-  relaxes under the servo.
+  a square packing; the lid, moved to just above the deposit, comes down onto it; then
+  friction comes on and it relaxes under the servo.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
@@ -208,6 +208,21 @@ def deposited_start(cell: BiaxialCell) -> StartBox:
     return start_box(cell, positions, width, rows * particles.spacing)
 
 
+def lid_above_deposit(cell: BiaxialCell):
+    """Stage start: the lid lowered until its inner face is half a grid spacing (1.1 of the
+    largest half-axis) above the highest grain centre, where no grain can touch it; never
+    raised."""
+
+    def begin(handover: Handover) -> Handover:
+        state = handover.state
+        top = float(state.position[LAYOUT.first_particle:, 1].max()) + 0.5 * generate(cell).spacing
+        position = state.position.copy()
+        position[LAYOUT.lid, 1] = min(position[LAYOUT.lid, 1], top + 0.5 * LAYOUT.thickness)
+        return replace(handover, state=replace(state, position=position))
+
+    return begin
+
+
 def deposited_stages(cell: BiaxialCell) -> tuple[Stage, ...]:
     particles = generate(cell)
     columns = max(int(deposit_width(cell) // particles.spacing), 1)
@@ -219,7 +234,7 @@ def deposited_stages(cell: BiaxialCell) -> tuple[Stage, ...]:
               done=at_rest_after(fall_time, DEPOSIT_SPEED)),
         Stage(StageSetting("preparation/lid", gravity=True, friction=False, lid="driven", sides="fixed",
                            output_every=SAMPLE_EVERY), max_time=math.inf, done=loaded(cell, slice(0, 1)),
-              control=approach_control(cell, sides=False)),
+              control=approach_control(cell, sides=False), begin=lid_above_deposit(cell)),
         relaxation(cell),
     )
 

@@ -181,6 +181,9 @@ class Stage:
         after the sample ``row`` (the walls of other kinds ignore theirs).
     window : float
         Seconds of rows ``done`` sees.
+    begin : callable, optional
+        ``begin(handover) -> Handover``: the state the stage starts from, made from the one
+        the previous stage handed over (e.g. a wall moved where no grain touches it).
     """
 
     setting: StageSetting
@@ -188,6 +191,7 @@ class Stage:
     done: Callable[[dict, float], bool]
     control: Callable[[dict, Simulation], np.ndarray] | None = None
     window: float = 0.05
+    begin: Callable[[Handover], Handover] | None = None
 
 
 def run_stage(cell: BiaxialCell, stage: Stage, previous: Handover | StartBox, out_dir: Path, deadline: float,
@@ -204,6 +208,8 @@ def run_stage(cell: BiaxialCell, stage: Stage, previous: Handover | StartBox, ou
     folder = Path(out_dir) / stage.setting.name
     if (folder / STAGE_END).exists():
         return Handover.load(folder / STAGE_END)
+    if stage.begin is not None and isinstance(previous, Handover):
+        previous = stage.begin(previous)
     simulation = stage_simulation(cell, stage.setting, previous, engine)
     start_time = simulation.state.time
     end_time = min(start_time + stage.max_time, deadline)

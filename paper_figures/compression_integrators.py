@@ -25,7 +25,7 @@ from refdem.biaxial.pipeline import compress_and_summarise
 from refdem.biaxial.criteria import PreparationFailed
 from refdem.biaxial.preparation import prepare
 from refdem.io import atomic_write_text
-from refdem.paper_figures.biaxial_runs import is_finished
+from refdem.campaigns.scheduler import is_finished
 from refdem.paper_figures.paper_campaign import PAPER_CELL
 from refdem.biaxial.summary import read_summary
 from refdem.simulation import ENGINES, SimulationError, preferred_engine

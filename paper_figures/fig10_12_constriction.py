@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from refdem.paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, run_curves, variant
+from refdem.paper_figures.stress_strain import plot_curves, write_png
 
 CONSTRICTIONS = (0.0, 0.15, 0.20, 0.30)
 FIGURE_OF_ELONGATION = {1.0: 10, 1.4: 11, 1.8: 12}
@@ -26,7 +27,8 @@ def all_variants(base) -> dict:
 
 
 def compute(config: dict | None = None) -> dict:
-    """Run (or reuse) the twelve variants; returns elongation -> (legend -> :class:`Curve`)."""
+    """Run (or reuse) the twelve variants; returns elongation -> (legend ->
+    :class:`~refdem.paper_figures.stress_strain.Curve`)."""
     settings = config_settings(config)
     base = base_cell(settings["mode"])
     curves = run_curves(settings, {f"{key[0]} {key[1]}": cell for key, cell in all_variants(base).items()})

@@ -8,7 +8,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from refdem.paper_figures.biaxial_runs import base_cell, config_settings, final_simulation, run_dir, run_variants, variant
+from refdem.campaigns.scheduler import run_dir, run_variants
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, final_simulation, variant
 from refdem.biaxial_pictures import FRAMES_FOLDER, write_compression_gif
 from refdem.render import Snapshot, draw_snapshot, snapshot, write_snapshot_png
 

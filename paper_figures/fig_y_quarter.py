@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from refdem.paper_figures.biaxial_runs import base_cell, config_settings, plot_curves, run_curves, variant, write_png
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, run_curves, variant
+from refdem.paper_figures.stress_strain import plot_curves, write_png
 
 PANEL_COUNT = 2
 
@@ -40,7 +41,7 @@ def variants(base) -> dict:
 
 
 def compute(config: dict | None = None) -> dict:
-    """Run (or reuse) the four variants; returns legend -> :class:`Curve`."""
+    """Run (or reuse) the four variants; returns legend -> :class:`~refdem.paper_figures.stress_strain.Curve`."""
     settings = config_settings(config)
     return run_curves(settings, variants(base_cell(settings["mode"])))
 

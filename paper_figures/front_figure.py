@@ -23,7 +23,8 @@ from refdem.biaxial.compression import compression_simulation
 from refdem.biaxial.preparation import PREPARED, Prepared
 from refdem.biaxial_pictures import draw_prepared
 from refdem.io import write_figure_png
-from refdem.paper_figures.biaxial_runs import is_finished, load_curve
+from refdem.campaigns.scheduler import is_finished
+from refdem.paper_figures.stress_strain import load_curve
 from refdem.paper_figures.paper_campaign import SEEDS, campaign_runs, run_name
 
 ELONGATIONS = ("solid-e1.0", "solid-e1.4", "solid-e1.8")

@@ -10,7 +10,8 @@ forced) is listed as excluded and enters no verdict. Writes into ``OUT``:
   speed at the compression's first sample); the verdicts of every claim under every
   preparation protocol side by side, in both strengths of :data:`STRENGTH_MEASURES`; per
   protocol and variant the mean ± sd over seeds of every measure (:mod:`refdem.metrics`);
-  per protocol and claim the ratio of means in every measure with its 95 % interval; the
+  per protocol and claim the ratio of means in every measure with its 95 % interval
+  (:mod:`refdem.verdicts`); the
   fluctuation claims; whether the peak coincides with the minimal volume; the runs left;
 - ``fig7_elongation.png``, ``fig9_composite.png``, ``fig10_…``–``fig12_…``,
   ``fig_y_quarter.png`` (default protocol) and ``fig7_elongation_<protocol>.png``,
@@ -27,13 +28,15 @@ ROOT = Path(__file__).resolve().parent.parent
 
 import numpy as np
 
-from refdem.paper_figures.biaxial_runs import is_finished, load_curve, write_png
+from refdem.campaigns.scheduler import is_finished
+from refdem.paper_figures.stress_strain import load_curve, write_png
 from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS,
                                                  VARIANTS, campaign_runs, run_name)
 from refdem.biaxial.cell import PAPER_CELL
 from refdem.biaxial.evaluation import STRENGTHS
 from refdem.io import atomic_write_text, read_csv
-from refdem.metrics import (MEASURE_NAMES, growth_verdict, mean_interval, ratio_interval, verdict)
+from refdem.metrics import MEASURE_NAMES
+from refdem.verdicts import growth_verdict, mean_interval, ratio_interval, verdict
 from refdem.biaxial.summary import in_verdicts, read_summary
 
 STRENGTH_MEASURES = (*STRENGTHS, "peak_sigma1", "peak_friction_angle", "stiffness")

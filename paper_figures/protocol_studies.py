@@ -13,9 +13,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
-from refdem.paper_figures.biaxial_runs import is_finished
+from refdem.campaigns.scheduler import is_finished
 from refdem.io import atomic_write_text
 from refdem.biaxial.summary import read_summary
 

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from refdem.paper_figures import fig5_cell, fig7_elongation, fig9_composite, fig10_12_constriction, fig_y_quarter
-from refdem.paper_figures.biaxial_runs import base_cell, config_settings, run_variants, variant
+from refdem.campaigns.scheduler import run_variants
+from refdem.paper_figures.biaxial_runs import base_cell, config_settings, variant
 from refdem.biaxial.summary import read_summary
 from refdem.io import atomic_write_text
 

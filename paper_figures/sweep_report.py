@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from refdem.paper_figures.biaxial_runs import load_curve, plot_curves, write_png
+from refdem.paper_figures.stress_strain import load_curve, plot_curves, write_png
 from refdem.biaxial.cell import BiaxialCell
 from refdem.biaxial.summary import read_summary
 from refdem.io import atomic_write_text

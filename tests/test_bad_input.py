@@ -23,8 +23,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import refdem.paper_figures.biaxial_runs
-from refdem import paper_figures, runner
+from refdem import runner
 from refdem.cli import biaxial as biaxial_cli
 from refdem.cli import figures as figures_cli
 from refdem.cli import main
@@ -175,7 +174,7 @@ def consumers(monkeypatch):
     monkeypatch.setattr(biaxial_cli, "write_run_pictures", recorder("pictures", lambda *args: []))
     monkeypatch.setattr(biaxial_cli, "write_prepared_picture", recorder("prepared picture",
                                                                         lambda *args: Path("prepared.png")))
-    monkeypatch.setattr(paper_figures.biaxial_runs, "run_variants", recorder("run_variants", lambda *args, **kwargs: {}))
+    monkeypatch.setattr(figures_cli, "run_variants", recorder("run_variants", lambda *args, **kwargs: {}))
     monkeypatch.setattr(figures_cli, "write_sweep_report", recorder("sweep_report", lambda *args: []))
     return calls
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-import refdem.paper_figures.biaxial_runs
+import refdem.paper_figures.figure_sets
 import refdem.paper_figures.shape_figures
 import refdem.paper_figures.sweep_report
 import refdem.verification.accuracy_cost
@@ -22,6 +22,7 @@ import refdem.verification.suite
 from refdem import paper_figures, runner, verification
 from refdem.biaxial.cell import QUICK_CELL, BiaxialCell, cell_from_table
 from refdem.biaxial import rerun as rerun_module
+from refdem.campaigns.sweep_file import Sweep
 from refdem.cli import biaxial as biaxial_cli
 from refdem.cli import figures as figures_cli
 from refdem.cli import build_parser, main
@@ -60,7 +61,8 @@ def recorders(monkeypatch):
 
     # Import the figure modules before anything is replaced: a module importing a replaced
     # function by name would keep the recorder after this test (fig5_cell imports run_variants).
-    figure_modules = [figures_cli._figure_module(name) for name in figures_cli.FIGURE_MODULES]
+    figure_sets = paper_figures.figure_sets
+    figure_modules = [figure_sets.figure_module(name) for name in figure_sets.FIGURE_MODULES]
     found = {
         "run_with_output": Recorder(run_with_output),
         "run_cell": Recorder(lambda cell, out_dir, progress=False, engine=None, on_output=None,
@@ -85,12 +87,13 @@ def recorders(monkeypatch):
     monkeypatch.setattr(paper_figures.shape_figures, "write_shape_figures", found["write_shape_figures"])
     monkeypatch.setattr(verification.suite, "run_suite", found["run_suite"])
     monkeypatch.setattr(verification.accuracy_cost, "run_study", found["run_study"])
-    monkeypatch.setattr(paper_figures.biaxial_runs, "run_variants", found["run_variants"])
+    monkeypatch.setattr(figure_sets, "run_variants", found["run_variants"])  # refdem figures
+    monkeypatch.setattr(figures_cli, "run_variants", found["run_variants"])  # refdem sweep
     monkeypatch.setattr(paper_figures.sweep_report, "write", found["sweep_write"])
     for module in figure_modules:
         monkeypatch.setattr(module, "write", found["figure_write"])
     monkeypatch.setattr(figures_cli, "read_sweep",
-                        lambda path: figures_cli.Sweep({"run": BiaxialCell(particles=16, seed=int(Path(path).stem[-1]))}))
+                        lambda path: Sweep({"run": BiaxialCell(particles=16, seed=int(Path(path).stem[-1]))}))
     return found
 
 

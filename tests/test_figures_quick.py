@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 
 from refdem.biaxial.summary import read_summary
-from refdem.paper_figures.biaxial_runs import QUICK_FIGURE_CELL, run_dir, variant
-from refdem.cli.figures import FIGURE_MODULES, run_figures
+from refdem.campaigns.scheduler import run_dir
+from refdem.paper_figures.biaxial_runs import QUICK_FIGURE_CELL, variant
+from refdem.paper_figures.figure_sets import FIGURE_MODULES, run_figures
 from refdem.render import SnapshotRecorder, contact_force_magnitude, snapshot, write_animation, write_snapshot_png
 from refdem.runner import run_with_output
 from refdem.scene import Scene

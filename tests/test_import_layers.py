@@ -6,6 +6,10 @@ module depend on the other as much as one at the top does, only later. The modul
 of ``refdem/`` and of the folders that pyproject.toml installs inside the refdem namespace
 (``[tool.setuptools.package-dir]``: ``verification/`` as ``refdem.verification``,
 ``paper_figures/`` as ``refdem.paper_figures``).
+
+Above the core (every other module of ``refdem/``, ``refdem.biaxial`` and ``refdem.compiled``
+among them) the packages stand in the layers of :data:`LAYERS`, and a module imports only from
+its own layer and the layers below it.
 """
 
 from __future__ import annotations
@@ -20,6 +24,15 @@ else:
     import tomli as tomllib
 
 ROOT = Path(__file__).resolve().parent.parent
+
+LAYERS = (
+    ("refdem",),
+    ("refdem.campaigns",),
+    ("refdem.paper_figures", "refdem.verification"),
+    ("refdem.cli",),
+)
+"""Packages from the bottom layer up: the core (every module of no higher layer), the campaign
+library, the figure and verification scripts, the command line."""
 
 
 def package_folders(root: Path = ROOT) -> dict[str, Path]:
@@ -95,6 +108,34 @@ def import_graph(folders: dict[str, Path]) -> dict[str, set[str]]:
     """Module -> the modules it imports, for every module of ``folders``."""
     modules = module_files(folders)
     return {module: imported_modules(module, path, modules) for module, path in modules.items()}
+
+
+def layer_of(module: str, layers=LAYERS) -> int:
+    """Index in ``layers`` of the highest layer holding ``module`` or one of its parent packages."""
+    for index in reversed(range(len(layers))):
+        if any(module == package or module.startswith(package + ".") for package in layers[index]):
+            return index
+    raise ValueError(f"{module} is in no layer of {layers}")
+
+
+def upward_imports(graph: dict[str, set[str]], layers=LAYERS) -> list[str]:
+    """Every import of a module of a higher layer than the importing one's.
+
+    Parameters
+    ----------
+    graph : dict of str to set of str
+        Module -> imported modules, from :func:`import_graph`.
+    layers : tuple of tuple of str
+        Packages from the bottom layer up (:data:`LAYERS`).
+
+    Returns
+    -------
+    list of str
+        ``"importer -> imported"``, sorted; empty when every import points to the importer's
+        layer or below.
+    """
+    return sorted(f"{module} -> {imported}" for module, imports in graph.items() for imported in imports
+                  if layer_of(imported, layers) > layer_of(module, layers))
 
 
 def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
@@ -175,6 +216,11 @@ def test_no_refdem_module_imports_itself_through_others():
     assert not cycles, "import cycles among refdem modules:\n" + "\n".join(" -> ".join(cycle) for cycle in cycles)
 
 
+def test_no_module_imports_a_higher_layer():
+    upward = upward_imports(import_graph(package_folders()))
+    assert not upward, "imports of a higher layer (LAYERS):\n" + "\n".join(upward)
+
+
 def test_geometry_is_the_bottom_layer():
     graph = import_graph(package_folders())
     assert graph["refdem.geometry"] == set(), f"refdem.geometry imports {sorted(graph['refdem.geometry'])}"
@@ -203,3 +249,27 @@ def test_a_cycle_through_relative_imports_is_found_and_named(tmp_path):
     assert import_cycles(graph) == [["refdem.inner.high", "refdem.low", "refdem.inner.high"]]
     (package / "low.py").write_text("from . import bottom\n")
     assert import_cycles(import_graph({"refdem": package})) == []
+
+
+def test_an_import_of_a_higher_layer_is_found_and_named(tmp_path):
+    package = tmp_path / "refdem"
+    for folder in ("campaigns", "paper_figures", "verification", "cli"):
+        (package / folder).mkdir(parents=True)
+        (package / folder / "__init__.py").write_text("")
+    (package / "__init__.py").write_text("")
+    (package / "core.py").write_text("def later():\n    from refdem.paper_figures import figure\n")
+    (package / "campaigns" / "runs.py").write_text("from ..verification import check\nfrom refdem import core\n")
+    (package / "paper_figures" / "figure.py").write_text("from refdem.cli import main\nfrom refdem.campaigns import runs\n")
+    (package / "verification" / "check.py").write_text("import refdem.cli.main\nfrom ..paper_figures import figure\n")
+    (package / "cli" / "main.py").write_text("from refdem.paper_figures import figure\nfrom refdem import core\n")
+    assert upward_imports(import_graph({"refdem": package})) == [
+        "refdem.campaigns.runs -> refdem.verification.check",
+        "refdem.core -> refdem.paper_figures.figure",
+        "refdem.paper_figures.figure -> refdem.cli.main",
+        "refdem.verification.check -> refdem.cli.main",
+    ]
+    (package / "core.py").write_text("import math\n")
+    (package / "campaigns" / "runs.py").write_text("from refdem import core\n")
+    (package / "paper_figures" / "figure.py").write_text("from refdem.campaigns import runs\n")
+    (package / "verification" / "check.py").write_text("from ..paper_figures import figure\n")
+    assert upward_imports(import_graph({"refdem": package})) == []

@@ -6,10 +6,10 @@ import re
 
 import pytest
 
-from refdem.paper_figures.biaxial_runs import RunsStopped, is_finished, run_dir, run_variants
 from refdem.biaxial.cell import BiaxialCell
-from refdem.cli import main
+from refdem.campaigns.scheduler import RunsStopped, is_finished, run_dir, run_variants
 from refdem.campaigns.sweep_file import load_sweep
+from refdem.cli import main
 
 TINY = dict(particles=16, max_strain=0.005, lid_speed=0.05, dt_fraction=0.1, output_every=100,
             max_settle_time=1.0, servo_mass_factor=0.02)

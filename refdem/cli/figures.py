@@ -33,79 +33,18 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
-from refdem.campaigns.sweep_file import Sweep, read_sweep
+from refdem.campaigns.scheduler import RunsStopped, run_variants
+from refdem.campaigns.sweep_file import read_sweep
+from refdem.paper_figures.figure_sets import FIGURE_MODULES, run_figures
+from refdem.paper_figures.sweep_reports import write_sweep_report
+from refdem.runner import RunInterrupted
 from refdem.simulation import ENGINES
 from refdem.cli.front_door import epilog
 from refdem.cli.options import positive_integer, refuse_given
 
-FIGURE_MODULES = {
-    "fig5": "refdem.paper_figures.fig5_cell",
-    "fig7": "refdem.paper_figures.fig7_elongation",
-    "fig9": "refdem.paper_figures.fig9_composite",
-    "fig10_12": "refdem.paper_figures.fig10_12_constriction",
-    "y_quarter": "refdem.paper_figures.fig_y_quarter",
-    "results": "refdem.paper_figures.results_table",
-}
-"""Figure name (``--only``) -> module with ``compute(config)``, ``plot(data, ax)``, ``write(config)``."""
-
 DEFAULT_WORKERS = 2
-
-
-def _figure_module(name: str):
-    return __import__(FIGURE_MODULES[name], fromlist=["write"])
-
-
-def _variants_of(name: str, base, seeds) -> list:
-    module = _figure_module(name)
-    if name == "results":
-        return [replace(cell, seed=seed) for cell in module.all_variants(base).values() for seed in seeds]
-    if name == "fig10_12":
-        return list(module.all_variants(base).values())
-    return list(module.variants(base).values())
-
-
-def run_figures(names, mode: str, out_dir: Path, workers: int, scheduler: str | None,
-                seeds: tuple[int, ...] | None = None, engine: str | None = None) -> list[Path]:
-    """Run all variants of ``names`` in one pool, then write each figure; returns the files.
-
-    The run of Fig. 5 also records its compression as an animation (``fig5_compression.gif``).
-
-    ``seeds`` (default: the base cell's seed) are the seeds of the results table; the
-    figures show the base cell's seed.
-    """
-    from refdem.paper_figures.biaxial_runs import base_cell, run_variants
-
-    unknown = [name for name in names if name not in FIGURE_MODULES]
-    if unknown:
-        raise ValueError(f"unknown figure name(s) {unknown}; choose from {sorted(FIGURE_MODULES)}")
-    base = base_cell(mode)
-    seeds = tuple(seeds or (base.seed,))
-    cells = [cell for name in names for cell in _variants_of(name, base, seeds)]
-    animate = {cell.label for cell in _figure_module("fig5").variants(base).values()} if "fig5" in names else set()
-    run_variants(cells, out_dir, workers, scheduler, engine, animate=animate)
-    config = {"mode": mode, "out_dir": str(out_dir), "workers": workers, "scheduler": scheduler, "seeds": seeds}
-    written = []
-    for name in names:
-        written += _figure_module(name).write(config)
-    return written
-
-
-def write_sweep_report(sweep: Sweep, out_dir: Path, title: str) -> list[Path]:
-    """The report the sweep names, from its finished runs in ``out_dir/runs``."""
-    if sweep.report == "paper":
-        from refdem.paper_figures import paper_report
-
-        return paper_report.write(out_dir, sweep.runs, sweep_file=sweep.source)
-    if sweep.report == "accuracy":
-        from refdem.paper_figures import protocol_studies
-
-        return protocol_studies.write(sweep.report, sweep.runs, out_dir)
-    from refdem.paper_figures import sweep_report
-
-    return sweep_report.write(sweep.runs, out_dir, title)
 
 
 def _command_figures(arguments) -> int:
@@ -134,9 +73,6 @@ def _command_figures(arguments) -> int:
 
 
 def _command_sweep(arguments) -> int:
-    from refdem.paper_figures.biaxial_runs import RunsStopped, run_variants
-    from refdem.runner import RunInterrupted
-
     _refuse_workers_with_scheduler(arguments)
     sweep = read_sweep(arguments.sweep)
     out_dir = Path(arguments.out or f"sweep-{Path(arguments.sweep).stem}")

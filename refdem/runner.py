@@ -212,28 +212,11 @@ def run_with_output(
         return row
 
     if resume and checkpoint_path.exists():
-        rows = load_checkpoint(checkpoint_path, simulation)
-        columns, recorded = list(make_row()), list(rows[0]) if rows else []
-        if recorded and recorded != columns:
-            missing = sorted(set(columns) - set(recorded)) or "none"
-            extra = sorted(set(recorded) - set(columns)) or "none"
-            raise ValueError(
-                f"{checkpoint_path} holds rows with other columns than this run writes (missing {missing}, "
-                f"extra {extra}): it was written by another version of refdem or with other observers; "
-                f"delete {out_dir} to start the run again")
+        rows = _resumed_rows(simulation, checkpoint_path, list(make_row()))
     else:
         if resume and (out_dir / "timeseries.csv").exists():
             sys.stderr.write(f"[refdem] {out_dir} has output but no checkpoint; starting again from step 0\n")
-        atomic_write_text(
-            out_dir / "scene.json",
-            json.dumps({"source": simulation.scene.source, "resolved": scene_parameters_dict(simulation.scene),
-                        "dt": simulation.dt, "contact_time": simulation.model.contact_time,
-                        "engine": simulation.engine}, indent=2, default=float),
-        )
-        rows = [make_row()]
-        write_csv(out_dir / "timeseries.csv", rows)
-        if on_output is not None:
-            on_output(simulation, rows)
+        rows = _first_rows(simulation, out_dir, make_row(), on_output)
 
     reporter = None
     if progress:
@@ -244,15 +227,7 @@ def run_with_output(
     with termination_as_interrupt():
         try:
             while simulation.state.step < steps:
-                last_good = simulation.state
-                try:
-                    simulation.step()
-                except SimulationError:
-                    diagnostic = out_dir / "diagnostic.npz"
-                    simulation.state = last_good
-                    save_checkpoint(diagnostic, simulation, rows)
-                    write_csv(out_dir / "timeseries.csv", rows)
-                    raise
+                _checked_step(simulation, out_dir, rows)
                 step = simulation.state.step
                 if step % every == 0 or step == steps:
                     rows.append(make_row())
@@ -277,9 +252,57 @@ def run_with_output(
         reporter.update(simulation.state.step, force=True)
         reporter.close()
     save_checkpoint(checkpoint_path, simulation, rows)
+    _save_final_state(out_dir / "final_state.npz", simulation)
+    return RunResult(out_dir, rows, simulation.state.step - first_step, time.perf_counter() - started)
+
+
+def _resumed_rows(simulation: Simulation, checkpoint_path: Path, columns: list[str]) -> list[dict]:
+    """The rows of a checkpoint, its state restored into ``simulation``; refused (ValueError)
+    when its rows have other ``columns`` than this run writes."""
+    rows = load_checkpoint(checkpoint_path, simulation)
+    recorded = list(rows[0]) if rows else []
+    if recorded and recorded != columns:
+        missing = sorted(set(columns) - set(recorded)) or "none"
+        extra = sorted(set(recorded) - set(columns)) or "none"
+        raise ValueError(
+            f"{checkpoint_path} holds rows with other columns than this run writes (missing {missing}, "
+            f"extra {extra}): it was written by another version of refdem or with other observers; "
+            f"delete {checkpoint_path.parent} to start the run again")
+    return rows
+
+
+def _first_rows(simulation: Simulation, out_dir: Path, first_row: dict, on_output) -> list[dict]:
+    """A run's start: ``scene.json`` and the CSV with the row of step 0 (``on_output`` called)."""
+    atomic_write_text(
+        out_dir / "scene.json",
+        json.dumps({"source": simulation.scene.source, "resolved": scene_parameters_dict(simulation.scene),
+                    "dt": simulation.dt, "contact_time": simulation.model.contact_time,
+                    "engine": simulation.engine}, indent=2, default=float),
+    )
+    rows = [first_row]
+    write_csv(out_dir / "timeseries.csv", rows)
+    if on_output is not None:
+        on_output(simulation, rows)
+    return rows
+
+
+def _checked_step(simulation: Simulation, out_dir: Path, rows: list[dict]) -> None:
+    """One step; when it fails (``SimulationError``), the last good state goes to
+    ``diagnostic.npz`` with the rows so far, the CSV is written, and the error is raised."""
+    last_good = simulation.state
+    try:
+        simulation.step()
+    except SimulationError:
+        simulation.state = last_good
+        save_checkpoint(out_dir / "diagnostic.npz", simulation, rows)
+        write_csv(out_dir / "timeseries.csv", rows)
+        raise
+
+
+def _save_final_state(path: Path, simulation: Simulation) -> Path:
+    """Names, positions, angles, velocities and the time at the end of a run, atomically."""
     state = simulation.state
-    save_npz(out_dir / "final_state.npz", {
+    return save_npz(path, {
         "names": np.array(simulation.model.names), "position": state.position, "angle": state.angle,
         "velocity": state.velocity, "angular_velocity": state.angular_velocity, "time": np.array(state.time),
     })
-    return RunResult(out_dir, rows, simulation.state.step - first_step, time.perf_counter() - started)

@@ -1,6 +1,7 @@
 """The biaxial cell: parameters, the stage scenes, the pipeline, and the alignment of curves."""
 
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -8,11 +9,13 @@ import pytest
 from refdem.biaxial.cell import LAYOUT, BiaxialCell
 from refdem.biaxial.compression import compression_setting, compression_simulation
 from refdem.biaxial.generation import generate
+from refdem.biaxial.observer import unbalanced_force
 from refdem.biaxial.pipeline import run_cell
 from refdem.biaxial.preparation import isotropic_stages, isotropic_start, prepare, relaxation
 from refdem.biaxial.scenes import cell_scene
 from refdem.metrics import align_on_linear_regime
 from refdem.model import build_model
+from refdem.observables import ContactNetwork
 from refdem.simulation import Simulation
 
 
@@ -194,3 +197,15 @@ def test_a_compression_that_stops_leaves_a_summary_of_what_it_reached(tmp_path, 
     assert summary["compression"]["stopped"].startswith("step 31: runaway overlap")
     assert summary["compression"]["steps"] == 20  # the last sample written (every 20 steps)
     assert 0 < summary["compression"]["final_strain"] < TINY_CELL.max_strain
+
+
+def test_the_unbalanced_force_is_nan_without_contact_forces_and_a_ratio_with_them():
+    one = np.ones((1, 2))
+    network = ContactNetwork(
+        body_p=np.array([0]), body_q=np.array([1]), point=np.zeros((1, 2)), normal=np.array([[1.0, 0.0]]),
+        force=np.zeros((1, 2)), normal_force=np.zeros(1), tangential_force=np.zeros(1), position=np.zeros((2, 2)),
+        is_particle=np.array([True, True]), mass=np.array([2.0, 2.0]), acceleration=np.vstack([one, 3 * one]),
+        gravity=np.zeros(2), time=0.0)
+    assert np.isnan(unbalanced_force(network))
+    loaded = replace(network, force=np.array([[4.0, 0.0]]))
+    assert unbalanced_force(loaded) == pytest.approx(0.5 * (2 * np.sqrt(2) + 6 * np.sqrt(2)) / 4.0)

@@ -23,12 +23,13 @@ def rms_speed(simulation) -> float:
 
 def unbalanced_force(network: ContactNetwork) -> float:
     """Mean |net force| on the particles over the mean |contact force| (YADE's
-    ``unbalancedForce``); the net force includes gravity. NaN without contacts."""
-    if network.count == 0:
+    ``unbalancedForce``); the net force includes gravity. NaN without contact forces."""
+    contact_force = float(np.linalg.norm(network.force, axis=1).mean()) if network.count else 0.0
+    if contact_force == 0.0:
         return float("nan")
     particles = network.is_particle
     net = network.mass[particles] * np.linalg.norm(network.acceleration[particles], axis=1)
-    return float(net.mean() / np.linalg.norm(network.force, axis=1).mean())
+    return float(net.mean()) / contact_force
 
 
 def orientation_order(simulation) -> float:

@@ -190,7 +190,8 @@ def test_the_trajectory_check_fails_for_a_modulus_wrong_by_one_part_in_a_billion
     def slightly_stiffer(self, scene, engine=DEFAULT_ENGINE):
         original(self, scene, engine)
         if engine == "compiled":
-            self._compiled.parameters[0] *= 1.0 + 1e-9
+            parameters = self._compiled.parameters
+            self._compiled.parameters = parameters._replace(youngs_modulus=parameters.youngs_modulus * (1.0 + 1e-9))
 
     monkeypatch.setattr(Simulation, "__init__", slightly_stiffer)
     with pytest.raises(AssertionError):

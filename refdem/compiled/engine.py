@@ -23,8 +23,6 @@ from refdem.forces import ContactResult
 from refdem.integrate import pascal_matrix
 from refdem.state import State
 
-_SWITCH_NAMES = ("contacts", "normal_damping", "friction", "exact_area_rate", "chord_midpoint",
-                 "monomer_length", "memory", "gravity", "pressure_servo", "threaded")
 _machine_code = {"ready": False, "seconds": 0.0}
 
 
@@ -81,26 +79,29 @@ class CompiledEngine:
         terms = model.terms
         self.model = model
         self.needs_memory = terms.memory
-        switches = {
-            "contacts": terms.contacts,
-            "normal_damping": terms.damping is not None,
-            "friction": terms.friction is not None,
-            "exact_area_rate": law.area_rate == "exact",
-            "chord_midpoint": law.force_point == "chord_midpoint",
-            "monomer_length": law.characteristic_length == "monomer",
-            "memory": terms.memory,
-            "gravity": model.gravity is not None,
-            "pressure_servo": model.servo is not None,
-            "threaded": False,
-        }
-        self.switches = np.array([switches[name] for name in _SWITCH_NAMES], dtype=np.bool_)
+        self.switches = compiled_step.Switches(
+            contacts=bool(terms.contacts),
+            normal_damping=terms.damping is not None,
+            friction=terms.friction is not None,
+            exact_area_rate=law.area_rate == "exact",
+            chord_midpoint=law.force_point == "chord_midpoint",
+            monomer_length=law.characteristic_length == "monomer",
+            memory=bool(terms.memory),
+            gravity=model.gravity is not None,
+            pressure_servo=model.servo is not None,
+            threaded=False,
+        )
         gravity = model.gravity if model.gravity is not None else np.zeros(2)
         servo = model.servo
-        self.parameters = np.array([
-            law.youngs_modulus, law.damping, law.friction, law.effective_tangential_stiffness,
-            law.tangential_damping, model.dt, np.nan if law.damping_cap is None else law.damping_cap,
-            gravity[0], gravity[1], servo.mass if servo is not None else 1.0, scene.max_overlap_fraction,
-        ], dtype=np.float64)
+        self.parameters = compiled_step.Parameters(
+            youngs_modulus=float(law.youngs_modulus), damping=float(law.damping), friction=float(law.friction),
+            tangential_stiffness=float(law.effective_tangential_stiffness),
+            tangential_damping=float(law.tangential_damping), dt=float(model.dt),
+            damping_cap=np.nan if law.damping_cap is None else float(law.damping_cap),
+            gravity_x=float(gravity[0]), gravity_y=float(gravity[1]),
+            servo_mass=float(servo.mass) if servo is not None else 1.0,
+            max_overlap_fraction=float(scene.max_overlap_fraction),
+        )
         frame = model.body_frame
         integers = lambda values: np.ascontiguousarray(values, dtype=np.int64)  # noqa: E731
         floats = lambda values: np.ascontiguousarray(values, dtype=np.float64)  # noqa: E731
@@ -127,9 +128,11 @@ class CompiledEngine:
         self._neighbour_list = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2)),
                                 np.zeros((0, 2)))
 
-    def _current_switches(self) -> np.ndarray:
-        """The switches, with "threaded" as ``numba.set_num_threads`` left it."""
-        self.switches[-1] = numba.get_num_threads() > 1
+    def _current_switches(self) -> compiled_step.Switches:
+        """The switches, with ``threaded`` as ``numba.set_num_threads`` left it."""
+        threaded = numba.get_num_threads() > 1
+        if threaded != self.switches.threaded:
+            self.switches = self.switches._replace(threaded=threaded)
         return self.switches
 
     def _memory_arrays(self, memory):
@@ -158,19 +161,19 @@ class CompiledEngine:
             *self._memory_arrays(memory), self._neighbour_list, *self._geometry, mass, is_free, is_wall,
             self.parameters, self._current_switches(),
         )
-        if not self.switches[0]:
+        if not self.switches.contacts:
             return body_force, body_torque, None, None, None
         normal = overlap[:, 3:5].copy()
         contacts = Contacts(
             first=first, second=second, area=overlap[:, 0].copy(), centroid=overlap[:, 1:3].copy(), normal=normal,
             area_gradient=overlap[:, 5:7].copy(), area_rate_moment=overlap[:, 7].copy(),
-            chord_midpoint=overlap[:, 8:10].copy() if self.switches[4] else None,
+            chord_midpoint=overlap[:, 8:10].copy() if self.switches.chord_midpoint else None,
         )
         forces = (elastic + damping)[:, None] * normal + tangential[:, None] * np.column_stack([-normal[:, 1], normal[:, 0]])
         result = ContactResult(
             body_force=body_force, body_torque=body_torque, force=forces, point=point, normal=normal,
             tangent=np.column_stack([-normal[:, 1], normal[:, 0]]), elastic=elastic, damping=damping,
-            tangential_force=tangential, spring=spring if self.switches[2] else None,
+            tangential_force=tangential, spring=spring if self.switches.friction else None,
         )
         new_memory = None
         if self.needs_memory:

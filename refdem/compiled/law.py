@@ -66,11 +66,10 @@ def contact_forces(body_p, body_q, area, normal, gradient, rate_moment, point, r
     spring, previous_area : ndarray, shape (C,)
         Contact memory (zeros for new contacts, or when the scene needs none).
     position, velocity : ndarray, shape (B, 2); angular_velocity, mass : (B,); is_wall : bool (B,)
-    parameters : ndarray, shape (>= 7,)
-        Y [N/m], gamma, mu, k_t [N/m], eta_t, dt [s], damping cap (NaN for none), then the
-        step's own entries (:mod:`refdem.compiled.step`).
-    switches : ndarray of bool, shape (3,)
-        damping listed, friction listed, exact area rate.
+    parameters : refdem.compiled.step.Parameters
+        Y, γ, μ, k_t, η_t, dt and the damping cap are read.
+    switches : refdem.compiled.step.Switches
+        ``normal_damping``, ``friction`` and ``exact_area_rate`` are read.
     body_force : ndarray, shape (B, 2); body_torque : ndarray, shape (B,)
         Accumulated in place (start from zeros).
 
@@ -80,8 +79,10 @@ def contact_forces(body_p, body_q, area, normal, gradient, rate_moment, point, r
         ``F_el``, the damping actually applied ``N - F_el``, ``F_t`` along ``t = (-n_y, n_x)``
         and the updated springs [N].
     """
-    youngs_modulus, damping, friction, stiffness, tangential_damping, dt, cap = parameters[:7]
-    uses_damping, uses_friction, exact_rate = switches[0], switches[1], switches[2]
+    youngs_modulus, damping, friction = parameters.youngs_modulus, parameters.damping, parameters.friction
+    stiffness, tangential_damping = parameters.tangential_stiffness, parameters.tangential_damping
+    dt, cap = parameters.dt, parameters.damping_cap
+    uses_damping, uses_friction, exact_rate = switches.normal_damping, switches.friction, switches.exact_area_rate
     capped = not np.isnan(cap)
     contacts = len(area)
     elastic = np.empty(contacts)

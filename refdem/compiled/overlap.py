@@ -314,12 +314,64 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     """
     for field in range(RESULT_FIELDS):
         results[row, field] = 0.0
+    vertices, count, degenerate, reference_x, reference_y, scale = _clipped_overlap(
+        x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work)
+    if count < 3:
+        return False
+    origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, vertices, count)
+    area = 0.5 * twice_area
+    if area <= TOUCHING_AREA_TOLERANCE * scale * scale:
+        return False
+    tolerance = LENGTH_TOLERANCE * scale
+    gradient_x, gradient_y, moment, degenerate = _gradient_and_moment(work, vertices, count, n, m, degenerate,
+                                                                      tolerance)
+    chord_length = vector_length(gradient_x, gradient_y)
+    normal_x, normal_y = _contact_normal(work, gradient_x, gradient_y, chord_length, n, m, tolerance)
+
+    results[row, 0] = area
+    results[row, 1] = origin_x + sum_x / (6.0 * area) + reference_x
+    results[row, 2] = origin_y + sum_y / (6.0 * area) + reference_y
+    results[row, 3] = normal_x
+    results[row, 4] = normal_y
+    results[row, 5] = gradient_x
+    results[row, 6] = gradient_y
+    results[row, 7] = moment + (reference_x * gradient_y - reference_y * gradient_x)
+    if need_midpoint and chord_length > tolerance:
+        if degenerate:
+            mean_x, mean_y, points = _mean_intersection_point(work, vertices, count, n, m, tolerance)
+        else:
+            mean_x, mean_y, points = _mean_crossing_point(work, vertices, count, tolerance)
+        if points > 0:
+            shift = (moment - (mean_x * gradient_y - mean_y * gradient_x)) / chord_length
+            results[row, 8] = mean_x + shift * gradient_y / chord_length + reference_x
+            results[row, 9] = mean_y - shift * gradient_x / chord_length + reference_y
+    return True
+
+
+@njit(cache=True, inline="always")
+def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work):
+    """The overlap polygon O of P and Q (arguments as :func:`pair_overlap`), relative to a
+    reference point on a power-of-two grid coarser than the pair's scale s.
+
+    Returns
+    -------
+    vertices : int
+        The first of the two rows of ``work`` that hold O's vertices.
+    count : int
+        Vertices of O (fewer than 3: no contact).
+    degenerate : bool
+        The clipping met a vertex of P near a line of Q (see the module docstring).
+    reference_x, reference_y : float
+        The reference point [m].
+    scale : float
+        s, the largest bounding-box side of the pair [m].
+    """
     p_low_x, p_low_y = lower[p, 0], lower[p, 1]
     p_high_x, p_high_y = upper[p, 0], upper[p, 1]
     q_low_x, q_low_y = lower[q, 0], lower[q, 1]
     q_high_x, q_high_y = upper[q, 0], upper[q, 1]
     if p_low_x > q_high_x or p_low_y > q_high_y or q_low_x > p_high_x or q_low_y > p_high_y:
-        return False
+        return _A_X, 0, False, 0.0, 0.0, 0.0
     scale = max(max(p_high_x - p_low_x, p_high_y - p_low_y), max(q_high_x - q_low_x, q_high_y - q_low_y))
     tolerance = LENGTH_TOLERANCE * scale
     mantissa, exponent = math.frexp(scale)
@@ -330,8 +382,6 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     # the overlap lies in the slab low <= u.x <= high, u the direction between the box centres
     direction_x = 0.5 * (q_low_x + q_high_x - p_low_x - p_high_x)
     direction_y = 0.5 * (q_low_y + q_high_y - p_low_y - p_high_y)
-    # √(x² + y²) here and for the normal: math.hypot, a library call, took 11 % of the overlap
-    # time; the rare paths below keep the plain overlap's hypot
     margin = CHAIN_MARGIN * scale * vector_length(direction_x, direction_y)
     _, _, high, top = _projected_copy(work, x, y, p, n, reference_x, reference_y, direction_x, direction_y,
                                       _P_X, _P_PROJECTION)
@@ -340,7 +390,7 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     high += margin
     low -= margin
     if high < low:
-        return False  # u separates the polygons by more than the margin
+        return _A_X, 0, False, reference_x, reference_y, scale  # u separates them by more than the margin
 
     # P lies in the disc (centre, radius): a half-plane of Q that holds the whole disc with a
     # margin leaves P unchanged (and no vertex of P near its line); one that excludes it
@@ -355,14 +405,14 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
         count = _whole_polygon(work, n)
         vertices, count, degenerate = _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach,
                                                            tolerance)
-    if count < 3:
-        return False
+    return vertices, count, degenerate, reference_x, reference_y, scale
 
-    origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, vertices, count)
-    area = 0.5 * twice_area
-    if area <= TOUCHING_AREA_TOLERANCE * scale * scale:
-        return False
 
+@njit(cache=True, inline="always")
+def _gradient_and_moment(work, vertices, count, n, m, degenerate, tolerance):
+    """The area gradient G (x, y) [m] and the area-rate moment K [m²] about the reference
+    point, from the edges of O on one outline only (``docs/model.md#overlap-geometry``), and
+    whether the pair is degenerate (an edge of O on both outlines)."""
     edge_on_q = _on_q_row(vertices)
     if not degenerate:
         # a vertex of Q inside P (an overlap vertex between two edges on ∂Q) within tolerance
@@ -395,41 +445,23 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
         edge_sum_x += sign * edge_x
         edge_sum_y += sign * edge_y
         moment -= sign * (0.5 * (start_x + end_x) * edge_x + 0.5 * (start_y + end_y) * edge_y)
-    gradient_x = 0.5 * edge_sum_y
-    gradient_y = -0.5 * edge_sum_x
-    moment *= 0.5
-    chord_length = vector_length(gradient_x, gradient_y)
+    return 0.5 * edge_sum_y, -0.5 * edge_sum_x, 0.5 * moment, degenerate
 
+
+@njit(cache=True, inline="always")
+def _contact_normal(work, gradient_x, gradient_y, chord_length, n, m, tolerance):
+    """The unit normal from P towards Q: ``-G/|G|``, or for containment (``|G|`` within the
+    tolerance) the line between the polygons' centroids, zero if they coincide."""
     if chord_length > tolerance:
-        normal_x = -gradient_x / chord_length
-        normal_y = -gradient_y / chord_length
-    else:
-        q_centre_x, q_centre_y = _polygon_centroid(work, _Q_X, m)
-        p_centre_x, p_centre_y = _polygon_centroid(work, _P_X, n)
-        line_x = q_centre_x - p_centre_x
-        line_y = q_centre_y - p_centre_y
-        centre_distance = math.hypot(line_x, line_y)
-        normal_x = line_x / centre_distance if centre_distance > tolerance else 0.0
-        normal_y = line_y / centre_distance if centre_distance > tolerance else 0.0
-
-    results[row, 0] = area
-    results[row, 1] = origin_x + sum_x / (6.0 * area) + reference_x
-    results[row, 2] = origin_y + sum_y / (6.0 * area) + reference_y
-    results[row, 3] = normal_x
-    results[row, 4] = normal_y
-    results[row, 5] = gradient_x
-    results[row, 6] = gradient_y
-    results[row, 7] = moment + (reference_x * gradient_y - reference_y * gradient_x)
-    if need_midpoint and chord_length > tolerance:
-        if degenerate:
-            mean_x, mean_y, points = _mean_intersection_point(work, vertices, count, n, m, tolerance)
-        else:
-            mean_x, mean_y, points = _mean_crossing_point(work, vertices, count, tolerance)
-        if points > 0:
-            shift = (moment - (mean_x * gradient_y - mean_y * gradient_x)) / chord_length
-            results[row, 8] = mean_x + shift * gradient_y / chord_length + reference_x
-            results[row, 9] = mean_y - shift * gradient_x / chord_length + reference_y
-    return True
+        return -gradient_x / chord_length, -gradient_y / chord_length
+    q_centre_x, q_centre_y = _polygon_centroid(work, _Q_X, m)
+    p_centre_x, p_centre_y = _polygon_centroid(work, _P_X, n)
+    line_x = q_centre_x - p_centre_x
+    line_y = q_centre_y - p_centre_y
+    centre_distance = math.hypot(line_x, line_y)
+    if centre_distance > tolerance:
+        return line_x / centre_distance, line_y / centre_distance
+    return 0.0, 0.0
 
 
 @njit(cache=True, inline="always")

@@ -6,18 +6,14 @@ accelerations, Gear corrector, energy-ledger powers and the pressure servo (pape
 The Python side (:mod:`refdem.compiled.engine`) only packs the state into arrays and back,
 so the rest of the program sees the same :class:`~refdem.state.State` whatever engine ran.
 
-Switches (``switches``, bool array): 0 contact effects listed, 1 ``normal_damping``,
-2 ``friction``, 3 exact area rate, 4 chord-midpoint force point, 5 monomer characteristic
-length, 6 contact memory kept, 7 gravity, 8 pressure servo, 9 more than one thread (set
-before every call, :func:`refdem.compiled.engine.set_threads`). A term whose switch is off is
-never evaluated.
-
-Parameters (``parameters``, float array): 0 Y [N/m], 1 gamma, 2 mu, 3 k_t [N/m], 4 eta_t,
-5 dt [s], 6 damping cap (NaN for none), 7 gravity x, 8 gravity y [m/s²], 9 servo mass M [kg],
-10 ``max_overlap_fraction``.
+What the step does is named in two records that numba passes as typed tuples:
+:class:`Switches` (which terms run; a term whose switch is off is never evaluated) and
+:class:`Parameters` (the law's and the step's numbers).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -25,6 +21,53 @@ from numba import njit, prange
 from refdem.compiled import law
 from refdem.compiled.broad_phase import box_of, listed_candidate_pairs
 from refdem.compiled.overlap import RESULT_FIELDS, disc_of, pair_overlap, work_buffer
+
+class Switches(NamedTuple):
+    """Which parts of the step run (bool each)."""
+
+    contacts: bool
+    """The scene lists a contact effect."""
+    normal_damping: bool
+    friction: bool
+    exact_area_rate: bool
+    """The damping's area rate from the area gradient, not a backward difference."""
+    chord_midpoint: bool
+    """Force point: the chord midpoint (else the overlap's centroid)."""
+    monomer_length: bool
+    """Characteristic length from the monomers' centres (else the clusters')."""
+    memory: bool
+    """Contact springs and areas are kept from step to step."""
+    gravity: bool
+    pressure_servo: bool
+    threaded: bool
+    """More than one thread shares the overlaps (:func:`refdem.compiled.engine.set_threads`)."""
+
+
+class Parameters(NamedTuple):
+    """The numbers of the law and of the step (float each)."""
+
+    youngs_modulus: float
+    """Y [N/m]."""
+    damping: float
+    """γ of the normal damping."""
+    friction: float
+    """μ."""
+    tangential_stiffness: float
+    """k_t [N/m]."""
+    tangential_damping: float
+    """η_t."""
+    dt: float
+    """[s]."""
+    damping_cap: float
+    """NaN for none."""
+    gravity_x: float
+    gravity_y: float
+    """[m/s²]."""
+    servo_mass: float
+    """M of the pressure servo [kg] (paper eq. 5)."""
+    max_overlap_fraction: float
+    """The runaway-overlap guard: largest overlap area over the smaller monomer's area."""
+
 
 #: ``advance`` status codes.
 STATUS_OK, STATUS_NOT_FINITE, STATUS_RUNAWAY_OVERLAP = 0, 1, 2
@@ -140,10 +183,10 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
     body_force = np.zeros((bodies, 2))
     body_torque = np.zeros(bodies)
     empty = np.zeros(0)
-    if not switches[0]:
+    if not switches.contacts:
         return (body_force, body_torque, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
                 np.zeros((0, RESULT_FIELDS)), np.zeros((0, 2)), empty, empty, empty, empty, 0.0, -1, neighbour_list)
-    need_midpoint = switches[4]
+    need_midpoint = switches.chord_midpoint
     x, y, lower, upper, centre, radius = world_geometry(frame_x, frame_y, vertex_count, monomer_body, position, angle)
     candidate_first, candidate_second, list_first, list_second, list_lower, list_upper = listed_candidate_pairs(
         lower, upper, monomer_body, is_free, neighbour_list[0], neighbour_list[1], neighbour_list[2],
@@ -151,7 +194,7 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
     rows = np.empty((len(candidate_first), RESULT_FIELDS))
     touching = np.empty(len(candidate_first), dtype=np.bool_)
     overlap_candidates(x, y, lower, upper, vertex_count, candidate_first, candidate_second, need_midpoint, centre,
-                       radius, rows, touching, switches[9])
+                       radius, rows, touching, switches.threaded)
     chosen = np.flatnonzero(touching)
     contacts = len(chosen)
     first = candidate_first[chosen]
@@ -172,7 +215,7 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
             monomer = first[index] if side == 0 else second[index]
             body = body_p[index] if side == 0 else body_q[index]
             reference = reference_p if side == 0 else reference_q
-            if switches[5]:
+            if switches.monomer_length:
                 cosine = np.cos(angle[body])
                 sine = np.sin(angle[body])
                 reference[index, 0] = (position[body, 0] + cosine * monomer_centroid[monomer, 0]
@@ -185,7 +228,7 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
 
     spring = np.zeros(contacts)
     previous_area = np.zeros(contacts)
-    if switches[6]:
+    if switches.memory:
         monomers = len(monomer_body)
         cursor = 0
         for index in range(contacts):
@@ -199,7 +242,7 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
     elastic, damping, tangential, spring = law.contact_forces(
         body_p, body_q, overlap[:, 0], overlap[:, 3:5], overlap[:, 5:7], overlap[:, 7], point,
         reference_p, reference_q, spring, previous_area, position, velocity, angular_velocity, mass, is_wall,
-        parameters, switches[1:4], body_force, body_torque,
+        parameters, switches, body_force, body_torque,
     )
     worst_ratio = 0.0
     worst = -1
@@ -250,6 +293,117 @@ def _body_contact_count(first, second, monomer_body, is_free):
 
 
 @njit(cache=True)
+def _predicted(nordsieck, pascal):
+    """The Gear predictor: ``pascal`` (values, values) applied to every Nordsieck vector."""
+    values, free_count, _ = nordsieck.shape
+    predicted = np.zeros_like(nordsieck)
+    for row in range(values):
+        for column in range(row, values):
+            factor = pascal[row, column]
+            if factor != 0.0:
+                for body in range(free_count):
+                    for axis in range(3):
+                        predicted[row, body, axis] += factor * nordsieck[column, body, axis]
+    return predicted
+
+
+@njit(cache=True)
+def _corrected(predicted, body_force, body_torque, free, mass, inertia, corrector, parameters, switches):
+    """The Gear corrector: the Nordsieck vectors after the accelerations of the forces
+    (and gravity) replace the predicted ones (``docs/model.md#time-integration``)."""
+    half_step_squared = 0.5 * parameters.dt * parameters.dt
+    values = predicted.shape[0]
+    corrected = predicted.copy()
+    for index in range(len(free)):
+        body = free[index]
+        acceleration_x = body_force[body, 0] / mass[body]
+        acceleration_y = body_force[body, 1] / mass[body]
+        if switches.gravity:
+            acceleration_x += parameters.gravity_x
+            acceleration_y += parameters.gravity_y
+        accelerations = (acceleration_x, acceleration_y, body_torque[body] / inertia[body])
+        for axis in range(3):
+            delta = accelerations[axis] * half_step_squared - predicted[2, index, axis]
+            for row in range(values):
+                corrected[row, index, axis] = predicted[row, index, axis] + corrector[row] * delta
+    return corrected
+
+
+@njit(cache=True)
+def _ledger_powers(first, second, monomer_body, overlap, point, elastic, damping, tangential, position, velocity,
+                   angular_velocity, body_force, body_torque, is_free):
+    """The four powers of the energy ledger [W] at the corrected state: elastic, damping and
+    tangential forces on the relative velocity at the force point, and the contact forces on
+    the non-free bodies (``docs/model.md#energy-ledger``)."""
+    power = np.zeros(4)
+    for index in range(len(first)):
+        p, q = monomer_body[first[index]], monomer_body[second[index]]
+        normal_x, normal_y = overlap[index, 3], overlap[index, 4]
+        difference_x = (velocity[q, 0] - angular_velocity[q] * (point[index, 1] - position[q, 1])
+                        - (velocity[p, 0] - angular_velocity[p] * (point[index, 1] - position[p, 1])))
+        difference_y = (velocity[q, 1] + angular_velocity[q] * (point[index, 0] - position[q, 0])
+                        - (velocity[p, 1] + angular_velocity[p] * (point[index, 0] - position[p, 0])))
+        normal_velocity = normal_x * difference_x + normal_y * difference_y
+        power[0] += elastic[index] * normal_velocity
+        power[1] += damping[index] * normal_velocity
+        power[2] += tangential[index] * (-normal_y * difference_x + normal_x * difference_y)
+    for body in range(len(is_free)):
+        if not is_free[body]:
+            power[3] += (body_force[body, 0] * velocity[body, 0] + body_force[body, 1] * velocity[body, 1]
+                         + body_torque[body] * angular_velocity[body])
+    return power
+
+
+@njit(cache=True)
+def _servo_gap(axis_x, axis_y, bodies, position, angle, frame_x, frame_y, vertex_count, monomer_offsets):
+    """The free length between the two bodies ``bodies`` (2,) along the axis (e.g. the lid's
+    length between the side walls) [m]: their vertices projected on it, the gap between the
+    two extents (negative when they overlap)."""
+    extents = np.empty((2, 2))
+    for side in range(2):
+        body = bodies[side]
+        cosine = np.cos(angle[body])
+        sine = np.sin(angle[body])
+        lowest = np.inf
+        highest = -np.inf
+        for monomer in range(monomer_offsets[body], monomer_offsets[body + 1]):
+            for row in range(vertex_count[monomer]):
+                world_x = position[body, 0] + cosine * frame_x[monomer, row] - sine * frame_y[monomer, row]
+                world_y = position[body, 1] + sine * frame_x[monomer, row] + cosine * frame_y[monomer, row]
+                projection = world_x * axis_x + world_y * axis_y
+                lowest = min(lowest, projection)
+                highest = max(highest, projection)
+        extents[side, 0] = lowest
+        extents[side, 1] = highest
+    if extents[0, 0] < extents[1, 0]:
+        return extents[1, 0] - extents[0, 1]
+    return extents[0, 0] - extents[1, 1]
+
+
+@njit(cache=True)
+def _servo_step(servo_speed, servo_body, servo_pressure, servo_direction, servo_gap_bodies, body_force, position,
+                angle, velocity, frame_x, frame_y, vertex_count, monomer_offsets, parameters):
+    """The pressure servo (paper eqs. 4–5): every servo wall's new speed along its inward
+    direction, ``dt / M · (σ3 · gap + load)``, and the wall moved by it (in place); returns
+    the new speeds (S,)."""
+    dt = parameters.dt
+    new_servo_speed = servo_speed.copy()
+    for index in range(len(servo_body)):
+        gap = _servo_gap(-servo_direction[index, 1], servo_direction[index, 0], servo_gap_bodies[index], position,
+                         angle, frame_x, frame_y, vertex_count, monomer_offsets)
+        body = servo_body[index]
+        load = body_force[body, 0] * servo_direction[index, 0] + body_force[body, 1] * servo_direction[index, 1]
+        new_servo_speed[index] = dt / parameters.servo_mass * (servo_pressure[index] * max(gap, 0.0) + load)
+    for index in range(len(servo_body)):
+        body = servo_body[index]
+        position[body, 0] += new_servo_speed[index] * dt * servo_direction[index, 0]
+        position[body, 1] += new_servo_speed[index] * dt * servo_direction[index, 1]
+        velocity[body, 0] = new_servo_speed[index] * servo_direction[index, 0]
+        velocity[body, 1] = new_servo_speed[index] * servo_direction[index, 1]
+    return new_servo_speed
+
+
+@njit(cache=True)
 def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
             neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
             monomer_offsets, mass, inertia, is_free, is_wall, free, driven, pascal, corrector, servo_body,
@@ -274,7 +428,8 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
     pascal : ndarray, shape (values, values); corrector : ndarray, shape (values,)
     servo_body : int64 (S,); servo_pressure : (S,); servo_direction : (S, 2);
     servo_gap_bodies : int64 (S, 2)
-    parameters, switches : see the module docstring.
+    parameters : Parameters
+    switches : Switches
 
     Returns
     -------
@@ -284,17 +439,8 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
         ledger powers [W], the worst overlap ratio and the monomers of that contact, the
         neighbour list for the next step.
     """
-    dt = parameters[5]
-    values = nordsieck.shape[0]
-    free_count = len(free)
-    predicted = np.zeros_like(nordsieck)
-    for row in range(values):
-        for column in range(row, values):
-            factor = pascal[row, column]
-            if factor != 0.0:
-                for body in range(free_count):
-                    for axis in range(3):
-                        predicted[row, body, axis] += factor * nordsieck[column, body, axis]
+    dt = parameters.dt
+    predicted = _predicted(nordsieck, pascal)
     position = position.copy()
     angle = angle.copy()
     velocity = velocity.copy()
@@ -304,15 +450,14 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
         position[body, 0] += velocity[body, 0] * dt
         position[body, 1] += velocity[body, 1] * dt
         angle[body] += angular_velocity[body] * dt
-    if switches[8]:
+    if switches.pressure_servo:
         for index in range(len(servo_body)):
             velocity[servo_body[index], 0] = servo_speed[index] * servo_direction[index, 0]
             velocity[servo_body[index], 1] = servo_speed[index] * servo_direction[index, 1]
-    power = np.zeros(4)
     no_keys = np.zeros(0, dtype=np.int64)
     if not _all_finite(position, angle, velocity, angular_velocity):
         return (STATUS_NOT_FINITE, position, angle, velocity, angular_velocity, predicted, no_keys, np.zeros(0),
-                np.zeros(0), servo_speed, np.zeros((len(mass), 2)), 0, 0, power, 0.0, -1, -1, neighbour_list)
+                np.zeros(0), servo_speed, np.zeros((len(mass), 2)), 0, 0, np.zeros(4), 0.0, -1, -1, neighbour_list)
 
     (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
      worst_ratio, worst, neighbour_list) = evaluate(position, angle, velocity, angular_velocity, memory_keys,
@@ -321,84 +466,24 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
                                                     is_free, is_wall, parameters, switches)
     worst_first = first[worst] if worst >= 0 else -1
     worst_second = second[worst] if worst >= 0 else -1
-    if worst_ratio > parameters[10]:
+    if worst_ratio > parameters.max_overlap_fraction:
         return (STATUS_RUNAWAY_OVERLAP, position, angle, velocity, angular_velocity, predicted, no_keys,
-                np.zeros(0), np.zeros(0), servo_speed, body_force, len(first), 0, power, worst_ratio, worst_first,
-                worst_second, neighbour_list)
+                np.zeros(0), np.zeros(0), servo_speed, body_force, len(first), 0, np.zeros(4), worst_ratio,
+                worst_first, worst_second, neighbour_list)
 
-    half_step_squared = 0.5 * dt * dt
-    corrected = predicted.copy()
-    for index in range(free_count):
-        body = free[index]
-        acceleration_x = body_force[body, 0] / mass[body]
-        acceleration_y = body_force[body, 1] / mass[body]
-        if switches[7]:
-            acceleration_x += parameters[7]
-            acceleration_y += parameters[8]
-        accelerations = (acceleration_x, acceleration_y, body_torque[body] / inertia[body])
-        for axis in range(3):
-            delta = accelerations[axis] * half_step_squared - predicted[2, index, axis]
-            for row in range(values):
-                corrected[row, index, axis] = predicted[row, index, axis] + corrector[row] * delta
-
+    corrected = _corrected(predicted, body_force, body_torque, free, mass, inertia, corrector, parameters, switches)
     _pose_from_nordsieck(corrected, free, dt, position, angle, velocity, angular_velocity)
-
-    monomer_body_p = monomer_body[first]
-    monomer_body_q = monomer_body[second]
-    for index in range(len(first)):
-        p, q = monomer_body_p[index], monomer_body_q[index]
-        normal_x, normal_y = overlap[index, 3], overlap[index, 4]
-        difference_x = (velocity[q, 0] - angular_velocity[q] * (point[index, 1] - position[q, 1])
-                        - (velocity[p, 0] - angular_velocity[p] * (point[index, 1] - position[p, 1])))
-        difference_y = (velocity[q, 1] + angular_velocity[q] * (point[index, 0] - position[q, 0])
-                        - (velocity[p, 1] + angular_velocity[p] * (point[index, 0] - position[p, 0])))
-        normal_velocity = normal_x * difference_x + normal_y * difference_y
-        power[0] += elastic[index] * normal_velocity
-        power[1] += damping[index] * normal_velocity
-        power[2] += tangential[index] * (-normal_y * difference_x + normal_x * difference_y)
-    for body in range(len(mass)):
-        if not is_free[body]:
-            power[3] += (body_force[body, 0] * velocity[body, 0] + body_force[body, 1] * velocity[body, 1]
-                         + body_torque[body] * angular_velocity[body])
-
+    power = _ledger_powers(first, second, monomer_body, overlap, point, elastic, damping, tangential, position,
+                           velocity, angular_velocity, body_force, body_torque, is_free)
     new_servo_speed = servo_speed.copy()
-    if switches[8]:
-        for index in range(len(servo_body)):
-            axis_x = -servo_direction[index, 1]
-            axis_y = servo_direction[index, 0]
-            extents = np.empty((2, 2))
-            for side in range(2):
-                body = servo_gap_bodies[index, side]
-                cosine = np.cos(angle[body])
-                sine = np.sin(angle[body])
-                lowest = np.inf
-                highest = -np.inf
-                for monomer in range(monomer_offsets[body], monomer_offsets[body + 1]):
-                    for row in range(vertex_count[monomer]):
-                        world_x = position[body, 0] + cosine * frame_x[monomer, row] - sine * frame_y[monomer, row]
-                        world_y = position[body, 1] + sine * frame_x[monomer, row] + cosine * frame_y[monomer, row]
-                        projection = world_x * axis_x + world_y * axis_y
-                        lowest = min(lowest, projection)
-                        highest = max(highest, projection)
-                extents[side, 0] = lowest
-                extents[side, 1] = highest
-            if extents[0, 0] < extents[1, 0]:
-                gap = extents[1, 0] - extents[0, 1]
-            else:
-                gap = extents[0, 0] - extents[1, 1]
-            body = servo_body[index]
-            load = body_force[body, 0] * servo_direction[index, 0] + body_force[body, 1] * servo_direction[index, 1]
-            new_servo_speed[index] = dt / parameters[9] * (servo_pressure[index] * max(gap, 0.0) + load)
-        for index in range(len(servo_body)):
-            body = servo_body[index]
-            position[body, 0] += new_servo_speed[index] * dt * servo_direction[index, 0]
-            position[body, 1] += new_servo_speed[index] * dt * servo_direction[index, 1]
-            velocity[body, 0] = new_servo_speed[index] * servo_direction[index, 0]
-            velocity[body, 1] = new_servo_speed[index] * servo_direction[index, 1]
+    if switches.pressure_servo:
+        new_servo_speed = _servo_step(servo_speed, servo_body, servo_pressure, servo_direction, servo_gap_bodies,
+                                      body_force, position, angle, velocity, frame_x, frame_y, vertex_count,
+                                      monomer_offsets, parameters)
 
     keys = no_keys
     areas = np.zeros(0)
-    if switches[6]:
+    if switches.memory:
         keys = first * len(monomer_body) + second
         areas = overlap[:, 0].copy()
     status = STATUS_OK if _all_finite(position, angle, velocity, angular_velocity) else STATUS_NOT_FINITE

@@ -290,6 +290,20 @@ def write_energy_figure(datasets: list[dict], out_dir: Path) -> list[Path]:
     return [write_png(out_dir / "energy_budget.png", draw, 1, f"{folder.name}: energy terms of the compression")]
 
 
+def path_energy_lines(out_dir: Path) -> list[str]:
+    """What ``out_dir/energy_paths.csv`` (``python -m refdem.verification.path_energy``) says of
+    the law's own net work, or nothing when it is not there."""
+    path = out_dir / "energy_paths.csv"
+    if not path.exists():
+        return []
+    columns = read_csv(path)
+    share = 100.0 * np.asarray(columns["own_net_work_over_losses"], dtype=float)
+    return [f"Corrected by the path energy of every contact at the start and the end of the compression "
+            f"(docs/model.md, eq. M20; `energy_paths.csv`, from the runs' states by "
+            f"`python -m refdem.verification.path_energy`), the law's own net work is "
+            f"{share.min():+.2f} to {share.max():+.2f} % of the losses in the {len(share)} runs measured.", ""]
+
+
 def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) -> str:
     """The text of ``results.md`` from the datasets of :func:`collect`, one per protocol."""
     cell = datasets[0]["base"]
@@ -323,8 +337,8 @@ def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) ->
               "Changes over each compression (`energy_budget.png`: the terms against strain in one run). The paper's "
               "normal law is not the gradient of a potential, and `law_net_work` books its work beyond the stored "
               "energy Σ Y A²/(2 l L) (docs/model.md, eqs. M17–M18). In a loaded packing that column also holds the "
-              "stored energy's shortfall at corner contacts (M17 gives ¾ of the work done there), so it is "
-              "an upper bound of the law's own net work, not its measurement.", "", *energy_rows(datasets), "",
+              "stored energy's shortfall at corner contacts (M17 gives ¾ of the work done there), so its size "
+              "overstates the law's own net work.", "", *energy_rows(datasets), "", *path_energy_lines(Path(out_dir)),
               "## Runs left", "", ", ".join(left) if left else "None: every run has finished."]
     return "\n".join(lines) + "\n"
 

@@ -1016,5 +1016,17 @@ def _validated_packing(polygons, name: str) -> PackedPolygons:
         checked = [validate_convex_polygon(polygon, f"{name}[{index}]") for index, polygon in enumerate(polygons)]
         return PackedPolygons.from_polygons(checked)
     packed = PackedPolygons.from_stacked(stacked)
-    validate_convex_polygons(packed.x, packed.y, lambda index: f"{name}[{index}]")
+    if not _plainly_valid(packed):
+        validate_convex_polygons(packed.x, packed.y, lambda index: f"{name}[{index}]")
     return packed
+
+
+def _plainly_valid(packed: PackedPolygons) -> bool:
+    """Whether every polygon passes :func:`refdem.compiled.validation.all_plainly_valid` (a
+    compiled test that only accepts polygons the vectorised validation accepts too); False
+    without numba."""
+    try:
+        from refdem.compiled.validation import all_plainly_valid
+    except ImportError:
+        return False
+    return bool(all_plainly_valid(packed.x, packed.y))

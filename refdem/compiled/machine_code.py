@@ -18,9 +18,9 @@ from pathlib import Path
 from numba.core.registry import CPUDispatcher
 
 from refdem import contact, geometry
-from refdem.compiled import broad_phase, law, overlap, step
+from refdem.compiled import broad_phase, law, overlap, step, validation
 
-_MODULES = (overlap, broad_phase, law, step)
+_MODULES = (overlap, broad_phase, law, step, validation)
 _SOURCES = (overlap, broad_phase, law, step, contact, geometry)
 _DIGEST_NAME = "refdem-compiled-sources.sha256"
 

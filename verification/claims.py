@@ -55,7 +55,7 @@ def verdict_table(folder: Path, runs: dict) -> str:
 
 
 def readme_paper() -> str:
-    """The verdicts of the paper-size campaign in ``docs/results/paper/README.md``, per preparation."""
+    """The verdicts of the paper-size campaign, per preparation (``docs/results/paper/README.md`` and ``README.md``)."""
     from refdem.paper_figures.paper_campaign import campaign_runs
 
     return verdict_table(PAPER, campaign_runs())
@@ -148,6 +148,7 @@ CLAIMS = [
     Claim("docs/model.md", "law-net-work", model_law_net_work),
     Claim("docs/results/paper/README.md", "verdicts", readme_paper),
     Claim("README.md", "protocols", readme_protocols),
+    Claim("README.md", "paper", readme_paper),
     Claim("README.md", "verification", readme_verification),
 ]
 """Registered (document, block, generator) triples."""

@@ -938,8 +938,10 @@ def overlap_many(
     ----------
     polygons_p, polygons_q : sequences of array_like, each (n, 2), or arrays (B, n, 2)
         Convex counter-clockwise polygons in world coordinates, paired by index. When all
-        polygons of a sequence have the same vertex count, it is validated and packed with
-        array operations (no Python loop per polygon); otherwise polygon by polygon.
+        polygons of a sequence have the same vertex count, it is packed with array
+        operations and validated by a compiled test that accepts plainly valid polygons
+        (:mod:`refdem.compiled.validation`, with numba), else with array operations (no
+        Python loop per polygon); otherwise polygon by polygon.
     with_points : bool
         Also compute the outline intersection points and the chord midpoint (about four
         times the cost of the other fields); ``False`` leaves them None, and the other fields

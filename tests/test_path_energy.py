@@ -42,7 +42,7 @@ def test_the_path_energy_of_a_corner_is_the_push_work_and_four_thirds_of_the_sto
 
 def test_in_a_packing_every_path_energy_is_positive_and_the_stored_energy_lies_near_it():
     cell = BiaxialCell(particles=100)
-    simulation = Simulation(start_scene(cell), engine="vectorized")
+    simulation = Simulation(start_scene(cell), engine="compiled")
     simulation.run(3000)  # the loose grid falls and is compacted by the servo
     energies = contact_energies(simulation)
     assert len(energies.path_energy) > 50

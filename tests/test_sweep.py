@@ -147,7 +147,8 @@ def test_a_summary_without_a_later_field_belongs_to_the_cell_with_its_default(tm
     assert not is_finished(BiaxialCell(**{**TINY, "max_overlap_fraction": 0.5}), folder)
 
 
-def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path, workers):
     import os
     import signal
     import threading
@@ -158,21 +159,22 @@ def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path):
     cells = [BiaxialCell(**{**TINY, "max_strain": 0.05, "seed": seed}) for seed in (1, 2, 3)]
 
     def terminate_once_a_run_writes():
-        # the sweep handles SIGTERM from the moment its workers run; its first CSV shows that
-        while not list(tmp_path.glob("runs/*/preparation/*/timeseries.csv")):
+        # the sweep handles SIGTERM while a run steps: a CSV with a second row shows that
+        while not any(len(path.read_text().splitlines()) > 2
+                      for path in tmp_path.glob("runs/*/preparation/*/timeseries.csv")):
             time.sleep(0.05)
         os.kill(os.getpid(), signal.SIGTERM)
 
     threading.Thread(target=terminate_once_a_run_writes, daemon=True).start()
     with pytest.raises(RunInterrupted, match="run the same command again"):
-        run_variants(cells, tmp_path, workers=2)
+        run_variants(cells, tmp_path, workers=workers)
     files = {path: path.stat().st_mtime_ns for path in tmp_path.rglob("*") if path.is_file()}
     time.sleep(2.0)
     assert {path: path.stat().st_mtime_ns for path in tmp_path.rglob("*") if path.is_file()} == files  # no worker left
     assert list(tmp_path.glob("runs/*/**/checkpoint.npz"))
     assert not all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
     assert not run_dir(tmp_path, cells[2]).exists()  # no worker took the queued third run
-    run_variants(cells, tmp_path, workers=2)
+    run_variants(cells, tmp_path, workers=workers)
     assert all(is_finished(cell, run_dir(tmp_path, cell)) for cell in cells)
 
 

@@ -169,6 +169,9 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         for name, cell in pending:
             try:
                 run_one(cell, folders[name], engine, animate=cell.label in animate)
+            except RunInterrupted:  # Ctrl-C or SIGTERM: the sweep ends, it does not go on to the next run
+                raise RunInterrupted("sweep interrupted: the running run wrote its checkpoint; run the same "
+                                     "command again to resume") from None
             except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
                 failed(name, error)
     else:

@@ -159,9 +159,8 @@ def test_a_terminated_sweep_stops_its_workers_and_resumes(tmp_path, workers):
     cells = [BiaxialCell(**{**TINY, "max_strain": 0.05, "seed": seed}) for seed in (1, 2, 3)]
 
     def terminate_once_a_run_writes():
-        # the sweep handles SIGTERM while a run steps: a CSV with a second row shows that
-        while not any(len(path.read_text().splitlines()) > 2
-                      for path in tmp_path.glob("runs/*/preparation/*/timeseries.csv")):
+        # the sweep handles SIGTERM from the moment its runs start; its first CSV shows that
+        while not list(tmp_path.glob("runs/*/preparation/*/timeseries.csv")):
             time.sleep(0.05)
         os.kill(os.getpid(), signal.SIGTERM)
 

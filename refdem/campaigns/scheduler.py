@@ -166,14 +166,17 @@ def run_variants(cells, out_dir: str | Path, workers: int = 2, scheduler: str | 
         print(f"[refdem] run {name} stopped: {error}", file=sys.stderr, flush=True)
 
     if workers == 1 or len(pending) == 1:
-        for name, cell in pending:
-            try:
-                run_one(cell, folders[name], engine, animate=cell.label in animate)
-            except RunInterrupted:  # Ctrl-C or SIGTERM: the sweep ends, it does not go on to the next run
-                raise RunInterrupted("sweep interrupted: the running run wrote its checkpoint; run the same "
-                                     "command again to resume") from None
-            except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
-                failed(name, error)
+        # Ctrl-C or SIGTERM, inside a run or between two of its stages, ends the sweep: it does
+        # not go on to the next run
+        with termination_as_interrupt():
+            for name, cell in pending:
+                try:
+                    run_one(cell, folders[name], engine, animate=cell.label in animate)
+                except (RunInterrupted, KeyboardInterrupt):
+                    raise RunInterrupted("sweep interrupted: the running run wrote its checkpoint (or ended its "
+                                         "stage); run the same command again to resume") from None
+                except Exception as error:  # noqa: BLE001 - one run's failure must not end the others
+                    failed(name, error)
     else:
         processes = min(workers, len(pending))
         threads = max(1, (os.cpu_count() or 1) // processes)

@@ -172,14 +172,7 @@ class Simulation:
         point, and for face-on squares (l = a − δ) it exceeds the work done against the force
         by the fraction δ / (3a) + O(δ²).
         """
-        evaluation = self.contact_evaluation()
-        contacts = evaluation.contacts
-        if contacts is None or contacts.count == 0:
-            return 0.0
-        chord = vector_length(contacts.area_gradient[:, 0], contacts.area_gradient[:, 1])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            energy = np.where(chord > 0.0, evaluation.result.elastic * contacts.area / (2.0 * chord), 0.0)
-        return float(np.sum(energy))
+        return float(np.sum(stored_elastic_energies(self.contact_evaluation())))
 
     def contact_evaluation(self) -> Evaluation:
         """The forces at the current state, without advancing or changing it (for pictures and
@@ -457,6 +450,17 @@ class Simulation:
                 f"step {step}: non-finite position or velocity of bodies {', '.join(map(repr, names))}",
                 step,
             )
+
+
+def stored_elastic_energies(evaluation: Evaluation) -> np.ndarray:
+    """F_el A / (2 L) of every contact of ``evaluation`` [J], shape (C,) (eq. M17; zero where
+    the chord length L is zero, an empty array without contacts)."""
+    contacts = evaluation.contacts
+    if contacts is None or contacts.count == 0:
+        return np.zeros(0)
+    chord = vector_length(contacts.area_gradient[:, 0], contacts.area_gradient[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(chord > 0.0, evaluation.result.elastic * contacts.area / (2.0 * chord), 0.0)
 
 
 def simulate(scene: Scene, steps: int, engine: str = DEFAULT_ENGINE) -> Simulation:

@@ -38,11 +38,17 @@ from pathlib import Path
 
 import numpy as np
 
-from refdem.contact import characteristic_length
-from refdem.io import atomic_write_text
-from refdem.kinematics import world_polygons
+from refdem.biaxial.cell import BiaxialCell
+from refdem.biaxial.compression import compression_simulation
+from refdem.biaxial.preparation import PREPARED, Prepared
+from refdem.biaxial.summary import read_summary
+from refdem.contact import characteristic_length, elastic_force, vector_length
+from refdem.io import atomic_write_text, load_npz, read_csv
+from refdem.kinematics import world_points, world_polygons
 from refdem.overlap_batch import overlap_packed
 from refdem.packed_polygons import PackedPolygons
+from refdem.simulation import stored_elastic_energies
+from refdem.state import State
 
 GAUSS_POINTS = 24
 """Gauss–Legendre points on [0, u_t] for (M20). The integrand has kinks where a vertex
@@ -70,23 +76,13 @@ def _columns(packed: PackedPolygons, index: np.ndarray) -> PackedPolygons:
     return PackedPolygons(x=packed.x[:, index], y=packed.y[:, index], count=packed.count[index])
 
 
-def _reference_centre(model, state, monomer_index: np.ndarray, body: np.ndarray, monomer: bool) -> np.ndarray:
-    """The centres (C, 2) that set the characteristic length: the monomers' (``monomer``) or
-    their bodies' centres of mass."""
-    if not monomer:
-        return state.position[body]
-    cosine, sine = np.cos(state.angle[body]), np.sin(state.angle[body])
-    local = model.monomer_centroid[monomer_index]
-    return state.position[body] + np.column_stack([cosine * local[:, 0] - sine * local[:, 1],
-                                                   sine * local[:, 0] + cosine * local[:, 1]])
-
-
 def contact_energies(simulation, points: int = GAUSS_POINTS) -> ContactEnergies:
     """(M17) and (M20) for every contact of ``simulation``'s current state.
 
     The force point is the overlap's centroid and the characteristic length that of the
-    scene (cluster or monomer reference centres, walls as infinitely long bodies); a scene
-    with the chord-midpoint force point is refused (ValueError).
+    scene (cluster or monomer reference centres, walls as infinitely long bodies), chosen as
+    :func:`refdem.forces.contact_forces` chooses them; a scene with the chord-midpoint force
+    point is refused (ValueError).
     """
     scene, model, state = simulation.scene, simulation.model, simulation.state
     law = scene.contact
@@ -96,21 +92,19 @@ def contact_energies(simulation, points: int = GAUSS_POINTS) -> ContactEnergies:
     contacts = evaluation.contacts
     if contacts is None or contacts.count == 0:
         return ContactEnergies(np.zeros(0), np.zeros(0))
-    chord = np.hypot(contacts.area_gradient[:, 0], contacts.area_gradient[:, 1])
-    model_energy = evaluation.result.elastic * contacts.area / (2.0 * chord)
 
     world = world_polygons(model.body_frame, model.monomer_body, state.position, state.angle)
     first, second, normal = contacts.first, contacts.second, contacts.normal
     body_p, body_q = model.monomer_body[first], model.monomer_body[second]
     p, q = _columns(world, first), _columns(world, second)
-    projection_p = normal[:, 0] * p.x + normal[:, 1] * p.y
-    projection_q = normal[:, 0] * q.x + normal[:, 1] * q.y
-    padded = np.arange(p.x.shape[0])[:, None]
-    touching_distance = (np.where(padded < p.count, projection_p, -np.inf).max(axis=0)
-                         - np.where(padded < q.count, projection_q, np.inf).min(axis=0))
-    monomer = law.characteristic_length == "monomer"
-    reference_p = _reference_centre(model, state, first, body_p, monomer)
-    reference_q = _reference_centre(model, state, second, body_q, monomer)
+    # padded vertex slots repeat vertex 0, so the extremes of all slots are the polygons'
+    touching_distance = ((normal[:, 0] * p.x + normal[:, 1] * p.y).max(axis=0)
+                         - (normal[:, 0] * q.x + normal[:, 1] * q.y).min(axis=0))
+    if law.characteristic_length == "cluster":
+        reference_p, reference_q = state.position[body_p], state.position[body_q]
+    else:
+        world_centroid = world_points(model.monomer_centroid, model.monomer_body, state.position, state.angle)
+        reference_p, reference_q = world_centroid[first], world_centroid[second]
 
     nodes, weights = np.polynomial.legendre.leggauss(points)
     path_energy = np.zeros(contacts.count)
@@ -119,14 +113,14 @@ def contact_energies(simulation, points: int = GAUSS_POINTS) -> ContactEnergies:
         shift = distance[:, None] * normal
         moved = PackedPolygons(x=q.x + shift[:, 0], y=q.y + shift[:, 1], count=q.count)
         overlap = overlap_packed(p, moved)
-        lever_p = np.hypot(*(overlap.centroid - reference_p).T)
-        lever_q = np.hypot(*(overlap.centroid - reference_q - shift).T)
-        length = characteristic_length(lever_p, lever_q, model.is_wall[body_p], model.is_wall[body_q])
+        length = characteristic_length(vector_length(*(overlap.centroid - reference_p).T),
+                                       vector_length(*(overlap.centroid - reference_q - shift).T),
+                                       model.is_wall[body_p], model.is_wall[body_q])
         with np.errstate(divide="ignore", invalid="ignore"):
-            force = np.where(overlap.area > 0.0, law.youngs_modulus * overlap.area / length, 0.0)
+            force = np.where(overlap.area > 0.0, elastic_force(law.youngs_modulus, overlap.area, length), 0.0)
         along = np.sum(overlap.normal * normal, axis=1)
         path_energy += 0.5 * touching_distance * weight * force * along
-    return ContactEnergies(model_energy, path_energy)
+    return ContactEnergies(stored_elastic_energies(evaluation), path_energy)
 
 
 @dataclass(frozen=True)
@@ -153,13 +147,6 @@ class CompressionBudget:
 def compression_budget(folder: str | Path) -> CompressionBudget:
     """The budget of the finished biaxial run in ``folder`` (its prepared packing and the last
     checkpoint of its compression must be there)."""
-    from refdem.biaxial.cell import BiaxialCell
-    from refdem.biaxial.compression import compression_simulation
-    from refdem.biaxial.preparation import PREPARED, Prepared
-    from refdem.biaxial.summary import read_summary
-    from refdem.io import load_npz, read_csv
-    from refdem.state import State
-
     folder = Path(folder)
     summary = read_summary(folder)
     if summary is None:

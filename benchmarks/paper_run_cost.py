@@ -24,10 +24,7 @@ from refdem.biaxial.preparation import PREPARED, Prepared
 from refdem.biaxial.summary import read_summary
 from refdem.compiled.engine import set_threads
 from refdem.io import write_csv
-from refdem.runner import save_checkpoint, standard_row
-
-CHECKPOINT_OUTPUTS = 10
-"""Outputs between two checkpoints (the runner's default)."""
+from refdem.runner import CHECKPOINT_OUTPUTS, save_checkpoint, standard_row
 
 
 def cpu_and_wall(function, repeats: int) -> tuple[float, float]:
@@ -48,25 +45,28 @@ def main(argv=None) -> int:
     simulation = compression_simulation(cell, Prepared.load(arguments.folder / PREPARED), engine="compiled")
     for _ in range(20):
         simulation.step()
-    step_cpu = None
+    step_cpu = {}
     for threads in (1, 2):
         set_threads(threads)
-        cpu, wall = cpu_and_wall(simulation.step, arguments.steps)
-        step_cpu = step_cpu or cpu
+        step_cpu[threads], wall = cpu_and_wall(simulation.step, arguments.steps)
+        cpu = step_cpu[threads]
         print(f"{threads} thread(s): {1e3 * cpu:.2f} ms CPU, {1e3 * wall:.2f} ms wall per step "
               f"({simulation.state.contact_count} contacts)")
     observer = cell_observer()
-    row = {**standard_row(simulation), **observer(simulation)}
-    rows = [row] * 330
+
+    def output_row() -> dict:
+        return {**standard_row(simulation), **observer(simulation)}
+
+    rows = [output_row()] * 330
     with tempfile.TemporaryDirectory() as scratch:
-        row_cpu, _ = cpu_and_wall(lambda: {**standard_row(simulation), **observer(simulation)}, 10)
+        row_cpu, _ = cpu_and_wall(output_row, 10)
         csv_cpu, _ = cpu_and_wall(lambda: write_csv(Path(scratch) / "timeseries.csv", rows), 10)
         checkpoint_cpu, _ = cpu_and_wall(lambda: save_checkpoint(Path(scratch) / "checkpoint.npz", simulation, rows), 5)
     every = cell.output_every
     per_step = (row_cpu + csv_cpu) / every + checkpoint_cpu / (CHECKPOINT_OUTPUTS * every)
     print(f"output: a row {1e3 * row_cpu:.1f} ms, the CSV of 330 rows {1e3 * csv_cpu:.1f} ms, a checkpoint "
           f"{1e3 * checkpoint_cpu:.1f} ms; every {every} steps that is {1e6 * per_step:.1f} µs per step, "
-          f"{100 * per_step / step_cpu:.2f} % of a one-thread step")
+          f"{100 * per_step / step_cpu[1]:.2f} % of a one-thread step")
     return 0
 
 

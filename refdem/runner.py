@@ -34,6 +34,8 @@ from refdem.state import State
 
 Observer = Callable[[Simulation], dict]
 CHECKPOINT = "checkpoint.npz"
+CHECKPOINT_OUTPUTS = 10
+"""Output intervals between two checkpoints when the scene sets no ``checkpoint_every``."""
 
 
 class RunInterrupted(RuntimeError):
@@ -189,7 +191,7 @@ def run_with_output(
         Each returns extra columns for the CSV row (e.g. the biaxial cell's stress and strain).
     checkpoint_every : int, optional
         Steps between checkpoints; default the scene's ``output.checkpoint_every`` or, when
-        that is 0, ten output intervals.
+        that is 0, :data:`CHECKPOINT_OUTPUTS` output intervals.
     on_output : callable, optional
         Called after every CSV write, the first row at step 0 included (e.g. to refresh a
         plot or write a VTK snapshot).
@@ -202,7 +204,7 @@ def run_with_output(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     every = simulation.scene.output.every
-    checkpoint_every = checkpoint_every or simulation.scene.output.checkpoint_every or 10 * every
+    checkpoint_every = checkpoint_every or simulation.scene.output.checkpoint_every or CHECKPOINT_OUTPUTS * every
     checkpoint_path = out_dir / CHECKPOINT
 
     def make_row() -> dict:

@@ -4,8 +4,9 @@ A run in folder ``DIR`` writes
 
 - ``scene.json``        the scene's source (when it has one) and resolved parameters;
 - ``timeseries.csv``    one row at step 0 and every ``output.every`` steps;
-- ``checkpoint.npz``    the full state and the rows so far, every ``checkpoint_every`` steps,
-                        at the end, and when the run is interrupted (Ctrl-C, SIGTERM);
+- ``checkpoint.npz``    the full state, the rows so far and the seconds spent, every
+                        ``checkpoint_every`` steps, at the end, and when the run is
+                        interrupted (Ctrl-C, SIGTERM);
 - ``final_state.npz``   positions, angles, velocities at the end;
 - ``diagnostic.npz``    the last good state when a run stops on NaN or a runaway overlap.
 
@@ -34,6 +35,7 @@ from refdem.state import State
 
 Observer = Callable[[Simulation], dict]
 CHECKPOINT = "checkpoint.npz"
+DIAGNOSTIC = "diagnostic.npz"
 CHECKPOINT_OUTPUTS = 10
 """Output intervals between two checkpoints when the scene sets no ``checkpoint_every``."""
 
@@ -63,10 +65,33 @@ def termination_as_interrupt():
 
 @dataclass(frozen=True)
 class RunResult:
+    """What a run wrote and what it cost.
+
+    ``steps`` are the steps this process made; ``seconds`` (wall) and ``cpu_seconds`` (CPU of
+    all threads) are summed over every process that ran a part of the run, as its checkpoints
+    recorded them: what the run's steps cost, a resumed run included.
+    """
+
     out_dir: Path
     rows: list[dict]
     steps: int
     seconds: float
+    cpu_seconds: float = 0.0
+
+
+class RunClock:
+    """Wall and CPU seconds of a run: those ``recorded`` (wall, cpu) by the processes before
+    (its checkpoint) plus this process's since the clock was made."""
+
+    def __init__(self, recorded: tuple[float, float] = (0.0, 0.0)):
+        self.recorded = recorded
+        self.wall_started = time.perf_counter()
+        self.cpu_started = time.process_time()
+
+    def seconds(self) -> tuple[float, float]:
+        """(wall, cpu) seconds of the run so far."""
+        return (self.recorded[0] + time.perf_counter() - self.wall_started,
+                self.recorded[1] + time.process_time() - self.cpu_started)
 
 
 def standard_row(simulation: Simulation) -> dict:
@@ -137,15 +162,28 @@ def machine_code_digest(engine: str) -> str | None:
     return sources_digest()
 
 
-def save_checkpoint(path: Path, simulation: Simulation, rows: list[dict]) -> Path:
+def save_checkpoint(path: Path, simulation: Simulation, rows: list[dict],
+                    seconds: tuple[float, float] = (0.0, 0.0)) -> Path:
     """The full state, the rows so far, the scene fingerprint, the engine and its machine-code
-    digest (empty for the numpy engines), atomically."""
+    digest (empty for the numpy engines), and the run's (wall, cpu) ``seconds`` so far,
+    atomically."""
     arrays = simulation.state.to_arrays()
     arrays["fingerprint"] = np.array(simulation.scene.fingerprint())
     arrays["engine"] = np.array(simulation.engine)
     arrays["machine_code"] = np.array(machine_code_digest(simulation.engine) or "")
     arrays["rows"] = np.array(json.dumps(rows))
+    arrays["seconds"] = np.array(seconds, dtype=float)
     return save_npz(path, arrays)
+
+
+def recorded_seconds(path: Path) -> tuple[float, float]:
+    """The (wall, cpu) seconds of a run up to the checkpoint (or diagnostic) ``path``; NaN
+    when the file does not record them."""
+    arrays = load_npz(path)
+    if "seconds" not in arrays:
+        return (float("nan"), float("nan"))
+    wall, cpu = arrays["seconds"]
+    return (float(wall), float(cpu))
 
 
 def load_checkpoint(path: Path, simulation: Simulation) -> list[dict]:
@@ -213,8 +251,10 @@ def run_with_output(
             row.update(observer(simulation))
         return row
 
+    clock = RunClock()
     if resume and checkpoint_path.exists():
         rows = _resumed_rows(simulation, checkpoint_path, list(make_row()))
+        clock = RunClock(recorded_seconds(checkpoint_path))
     else:
         if resume and (out_dir / "timeseries.csv").exists():
             sys.stderr.write(f"[refdem] {out_dir} has output but no checkpoint; starting again from step 0\n")
@@ -224,12 +264,11 @@ def run_with_output(
     if progress:
         reporter = Progress(steps, start_step=simulation.state.step,
                             describe=(lambda: describe(simulation)) if describe else None)
-    started = time.perf_counter()
     first_step = simulation.state.step
     with termination_as_interrupt():
         try:
             while simulation.state.step < steps:
-                _checked_step(simulation, out_dir, rows)
+                _checked_step(simulation, out_dir, rows, clock)
                 step = simulation.state.step
                 if step % every == 0 or step == steps:
                     rows.append(make_row())
@@ -239,11 +278,11 @@ def run_with_output(
                     if stop_when is not None and stop_when(simulation):
                         break
                 if step % checkpoint_every == 0:
-                    save_checkpoint(checkpoint_path, simulation, rows)
+                    save_checkpoint(checkpoint_path, simulation, rows, clock.seconds())
                 if reporter is not None:
                     reporter.update(step)
         except KeyboardInterrupt:
-            save_checkpoint(checkpoint_path, simulation, rows)
+            save_checkpoint(checkpoint_path, simulation, rows, clock.seconds())
             if reporter is not None:
                 reporter.close()
             raise RunInterrupted(
@@ -253,9 +292,10 @@ def run_with_output(
     if reporter is not None:
         reporter.update(simulation.state.step, force=True)
         reporter.close()
-    save_checkpoint(checkpoint_path, simulation, rows)
+    seconds = clock.seconds()
+    save_checkpoint(checkpoint_path, simulation, rows, seconds)
     _save_final_state(out_dir / "final_state.npz", simulation)
-    return RunResult(out_dir, rows, simulation.state.step - first_step, time.perf_counter() - started)
+    return RunResult(out_dir, rows, simulation.state.step - first_step, *seconds)
 
 
 def _resumed_rows(simulation: Simulation, checkpoint_path: Path, columns: list[str]) -> list[dict]:
@@ -288,15 +328,16 @@ def _first_rows(simulation: Simulation, out_dir: Path, first_row: dict, on_outpu
     return rows
 
 
-def _checked_step(simulation: Simulation, out_dir: Path, rows: list[dict]) -> None:
+def _checked_step(simulation: Simulation, out_dir: Path, rows: list[dict], clock: RunClock) -> None:
     """One step; when it fails (``SimulationError``), the last good state goes to
-    ``diagnostic.npz`` with the rows so far, the CSV is written, and the error is raised."""
+    ``diagnostic.npz`` with the rows and the seconds so far, the CSV is written, and the
+    error is raised."""
     last_good = simulation.state
     try:
         simulation.step()
     except SimulationError:
         simulation.state = last_good
-        save_checkpoint(out_dir / "diagnostic.npz", simulation, rows)
+        save_checkpoint(out_dir / DIAGNOSTIC, simulation, rows, clock.seconds())
         write_csv(out_dir / "timeseries.csv", rows)
         raise
 

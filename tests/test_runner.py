@@ -10,7 +10,7 @@ import pytest
 
 from refdem import cli
 from refdem.io import load_npz, read_csv
-from refdem.runner import CHECKPOINT, run_with_output
+from refdem.runner import CHECKPOINT, recorded_seconds, run_with_output
 from refdem.scene import Scene
 from refdem.simulation import Simulation, SimulationError
 
@@ -64,6 +64,16 @@ def test_resume_from_a_mid_run_checkpoint_matches(tmp_path, engine):
     np.testing.assert_array_equal(resumed.state.position, reference.state.position)
     np.testing.assert_array_equal(resumed.state.nordsieck, reference.state.nordsieck)
     assert resumed.energy() == reference.energy()
+
+
+def test_a_resumed_run_counts_the_seconds_of_every_part(tmp_path):
+    scene = Scene.from_dict(grains_on_floor())
+    first = run_with_output(Simulation(scene), tmp_path, 400)
+    assert recorded_seconds(tmp_path / CHECKPOINT) == (first.seconds, first.cpu_seconds)
+    assert first.seconds > 0.0 and first.cpu_seconds > 0.0
+    second = run_with_output(Simulation(scene), tmp_path, 600, resume=True)
+    assert second.steps == 200
+    assert second.seconds > first.seconds and second.cpu_seconds > first.cpu_seconds
 
 
 def test_a_checkpoint_of_another_scene_is_refused(tmp_path):

@@ -7,7 +7,6 @@ what ``out_dir`` already holds, so an interrupted run goes on where it stopped.
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 from refdem.biaxial.cell import BiaxialCell
@@ -17,7 +16,7 @@ from refdem.biaxial.generation import generate
 from refdem.biaxial.preparation import prepare
 from refdem.biaxial.summary import run_summary, write_summary
 from refdem.io import read_csv
-from refdem.runner import RunResult
+from refdem.runner import DIAGNOSTIC, RunResult, recorded_seconds
 from refdem.simulation import SimulationError, preferred_engine
 
 
@@ -50,22 +49,19 @@ def compress_and_summarise(cell: BiaxialCell, out_dir: str | Path, prepared, eng
     ``out_dir/compression`` and write ``out_dir/summary.json`` (also when the compression
     stops early with a SimulationError, which is raised again); ``preparation_dt``: see
     :func:`~refdem.biaxial.compression.compression_simulation`."""
-    out_dir = Path(out_dir)
-    wall_started, cpu_started = time.perf_counter(), time.process_time()
+    folder = Path(out_dir) / "compression"
 
-    def summarise(stopped: str | None = None) -> None:
-        folder = out_dir / "compression"
+    def summarise(seconds: tuple[float, float], stopped: str | None = None) -> None:
         summary = run_summary(cell, prepared, read_csv(folder / "timeseries.csv"),
                               json.loads((folder / "scene.json").read_text()), generate(cell).solid_area, engine,
-                              (time.perf_counter() - wall_started, time.process_time() - cpu_started), stopped,
-                              forced=not prepared.held)
-        write_summary(out_dir, summary)
+                              seconds, stopped, forced=not prepared.held)
+        write_summary(Path(out_dir), summary)
 
     try:
         result = compress(cell, out_dir, prepared, engine=engine, progress=progress, on_output=on_output,
                           preparation_dt=preparation_dt)
     except SimulationError as error:
-        summarise(str(error))
+        summarise(recorded_seconds(folder / DIAGNOSTIC), str(error))
         raise
-    summarise()
+    summarise((result.seconds, result.cpu_seconds))
     return result

@@ -23,7 +23,6 @@ The protocols (identical for every shape variant, seeded through the cell):
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
@@ -257,9 +256,10 @@ class Prepared:
     criteria : tuple of Criterion
         The end criteria over the last window.
     stages : dict
-        Stage name -> ``{"ended", "start_time", "seconds"}``.
+        Stage name -> ``{"ended", "start_time", "seconds", "cpu_seconds"}``.
     cpu_seconds : float
-        CPU seconds of the process that finished the preparation.
+        CPU seconds of the preparation, summed over its stages and every process that ran a
+        part of one (NaN when a stage's record lacks them).
     """
 
     handover: Handover
@@ -300,7 +300,6 @@ def prepare(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, p
     if (out_dir / PREPARED).exists():
         return Prepared.load(out_dir / PREPARED)
     protocol = PROTOCOLS[cell.preparation]
-    cpu_started = time.process_time()
     handover, stages = protocol.start(cell), {}
     for stage in protocol.stages(cell):
         handover, stages[stage.setting.name] = run_stage(cell, stage, handover, out_dir, cell.max_settle_time,
@@ -313,7 +312,8 @@ def prepare(cell: BiaxialCell, out_dir: str | Path, engine: str | None = None, p
     window = {key: np.asarray(values)[inside] for key, values in columns.items()}
     measured = criteria.measured_criteria(window, cell.side_pressure, cell.lid_speed,
                                           float(columns["time"][-1] - columns["time"][0]))
-    prepared = Prepared(handover, measured, stages, time.process_time() - cpu_started)
+    cpu_seconds = sum(stage.get("cpu_seconds", float("nan")) for stage in stages.values())
+    prepared = Prepared(handover, measured, stages, cpu_seconds)
     prepared.save(out_dir / PREPARED)
     return prepared
 

@@ -199,7 +199,8 @@ def run_stage(cell: BiaxialCell, stage: Stage, previous: Handover | StartBox, ou
               step_limit: int | None = None) -> tuple[Handover, dict]:
     """Run ``stage`` from ``previous`` in ``out_dir / stage.setting.name`` until its end
     condition holds, ``stage.max_time`` has passed or the preparation's time reaches
-    ``deadline`` [s]; returns its last state and ``{"ended", "start_time", "seconds"}``.
+    ``deadline`` [s]; returns its last state and ``{"ended", "start_time", "seconds",
+    "cpu_seconds"}`` (wall and CPU seconds over every process that ran a part of the stage).
 
     A stage that has ended before (its ``stage_end.npz`` exists) is not run again. With
     ``step_limit`` the stage stops at that step (counted from the preparation's start) at the
@@ -238,7 +239,8 @@ def run_stage(cell: BiaxialCell, stage: Stage, previous: Handover | StartBox, ou
                              on_output=on_output, stop_when=stop_when,
                              describe=lambda s: f"{stage.setting.name}, t = {s.state.time:.3f} s")
     handover = Handover(simulation.state, servo_bodies(simulation), previous.wall_length)
-    extra = {"ended": bool(ended), "start_time": start_time, "seconds": result.seconds}
+    extra = {"ended": bool(ended), "start_time": start_time, "seconds": result.seconds,
+             "cpu_seconds": result.cpu_seconds}
     if cut and not ended:
         return handover, {**extra, "cut": True}
     handover.save(folder / STAGE_END, **extra)

@@ -12,13 +12,17 @@ Written by :func:`refdem.biaxial.pipeline.run_cell` when the compression has end
   repeats the run bit for bit (``refdem rerun``); null for the other engines;
 - ``preparation``: ``protocol``, ``held`` (every end criterion held), ``forced`` (the
   compression ran although one did not: such a run is left out of every verdict),
-  ``criteria`` (name -> value, limit, held), ``stages`` (name -> ended, start time, wall
-  seconds), ``steps``, ``time`` [s], ``wall_seconds`` (of the stages' last processes) and
-  ``cpu_seconds`` (of the process that finished it), and ``packing``: the prepared packing
+  ``criteria`` (name -> value, limit, held), ``stages`` (name -> ended, start time, wall and
+  CPU seconds), ``steps``, ``time`` [s], ``wall_seconds`` and ``cpu_seconds`` (summed over
+  the stages), and ``packing``: the prepared packing
   (:func:`refdem.biaxial.evaluation.packing_record`);
 - ``compression``: ``steps``, ``dt`` [s], ``contact_time`` T [s], ``samples``,
   ``final_strain``, ``stopped`` (null, or why the run stopped before ``max_strain``),
-  ``wall_seconds`` and ``cpu_seconds`` of the process that finished it;
+  ``wall_seconds`` and ``cpu_seconds``;
+
+  seconds are summed over every process that ran a part of the run (a resumed run counts
+  what its steps cost, not the time it waited), CPU seconds over all threads; NaN (null)
+  where a part was run by a version of refdem that did not record them;
 - ``servo``: ``mass`` M [kg], ``mean_outward_speed`` of the side walls [m/s] and
   ``expected_sigma3_offset`` = M v / (dt h) [N/m], the lag of the servo of paper eqs. (4–5);
 - ``measures``: the fields of :class:`refdem.metrics.Measures` (NaN written as null).
@@ -85,7 +89,7 @@ def run_summary(cell, prepared, columns: dict, scene: dict, solid_area: float, e
     solid_area : float
         Total particle area [m²].
     compression_seconds : (float, float)
-        Wall and CPU seconds of the compression in this process.
+        Wall and CPU seconds of the compression (:class:`refdem.runner.RunResult`).
     stopped : str, optional
         Why the compression stopped before ``max_strain``.
     forced : bool

@@ -325,7 +325,9 @@ def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) ->
         "## Verdicts per preparation", "", *side_by_side(datasets), "",
         "Verdicts: *reproduced* — the paper's value is inside the 95 % interval and the competing value "
         "(1, no effect; for Y/4 the effect ×1.5 at Y; for the monomer length the measured solid Y / solid 2Y "
-        "ratio) outside; *not reproduced* — the paper's value is outside; *undecided* — both inside. For “> 1” "
+        "ratio) outside; *not reproduced* — the paper's value is outside (in brackets: on which side of it "
+        "the interval lies, and of the competing value when the interval lies between the two: "
+        "“below ×1.7, above ×1” is an effect smaller than the paper's); *undecided* — both inside. For “> 1” "
         "claims the interval must lie above 1.", "",
         "## The prepared packings (first sample of each compression)", "", *packing_rows(summaries), "",
         "⟨cos 2θ⟩: orientation order of the particles' long axes (+1 lying, −1 upright); fabric a and its "

@@ -116,10 +116,13 @@ class Verdict:
     outcome: str
     seeds_to_decide: int | None = None
     seeds: int = 0
+    detail: str = ""
+    """For "not reproduced" by :func:`verdict`: where the interval lies, e.g. "below ×1.7,
+    above ×1" (the effect is there, smaller than the paper's)."""
 
     def __str__(self) -> str:
         if self.outcome != "undecided":
-            return self.outcome
+            return f"{self.outcome} ({self.detail})" if self.detail else self.outcome
         if self.seeds < 2:
             return "undecided (needs at least 2 seeds)"
         if self.seeds_to_decide is None:
@@ -135,17 +138,27 @@ def verdict(interval: Interval, paper: float, alternative: float) -> Verdict:
 
     - reproduced: ``paper`` is inside the interval and ``alternative`` (the value of the
       competing hypothesis, e.g. 1 for "no effect") is outside;
-    - not reproduced: ``paper`` is outside the interval;
+    - not reproduced: ``paper`` is outside the interval; its detail says on which side of
+      ``paper`` the interval lies, and of ``alternative`` too when the interval lies between
+      the two, so that an effect smaller than the paper's reads apart from no effect;
     - undecided: both are inside (or there is no interval); the number of seeds is the
       smallest n whose interval, with the observed per-seed spread and centre, would
       exclude one of the two.
     """
     if interval.seeds >= 2 and np.isfinite(interval.low) and not interval.contains(paper):
-        return Verdict("not reproduced")
+        sides = [_side(interval, paper)]
+        if not interval.contains(alternative) and (interval.high < paper) != (interval.high < alternative):
+            sides.append(_side(interval, alternative))
+        return Verdict("not reproduced", detail=", ".join(sides))
     if interval.seeds >= 2 and np.isfinite(interval.low) and not interval.contains(alternative):
         return Verdict("reproduced")
     distance = max(abs(interval.estimate - paper), abs(interval.estimate - alternative))
     return Verdict("undecided", seeds_to_decide(interval, distance), interval.seeds)
+
+
+def _side(interval: Interval, value: float) -> str:
+    """"below ×value" or "above ×value" for an interval that does not contain ``value``."""
+    return f"{'below' if interval.high < value else 'above'} ×{value:.3g}"
 
 
 def growth_verdict(interval: Interval) -> Verdict:

@@ -41,7 +41,11 @@ def test_verdicts():
         return verdicts.Interval(0.5 * (low + high), low, high, seeds, sd)
 
     assert verdicts.verdict(interval(1.5, 1.9), paper=1.7, alternative=1.0).outcome == "reproduced"
-    assert verdicts.verdict(interval(1.1, 1.4), paper=1.7, alternative=1.0).outcome == "not reproduced"
+    smaller = verdicts.verdict(interval(1.1, 1.4), paper=1.7, alternative=1.0)
+    assert smaller.outcome == "not reproduced"
+    assert str(smaller) == "not reproduced (below ×1.7, above ×1)"
+    assert str(verdicts.verdict(interval(0.8, 1.4), paper=1.7, alternative=1.0)) == "not reproduced (below ×1.7)"
+    assert str(verdicts.verdict(interval(2.7, 4.5), paper=1.7, alternative=1.0)) == "not reproduced (above ×1.7)"
     undecided = verdicts.verdict(interval(0.9, 2.0, sd=0.4), paper=1.7, alternative=1.0)
     assert undecided.outcome == "undecided"
     # the centre 1.45 is 0.45 from 1.0: the interval must shrink below that half-width

@@ -44,23 +44,52 @@ class RunInterrupted(RuntimeError):
     """Raised after a checkpoint was written because the run was interrupted."""
 
 
+_STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
+_stop = {"deferred": False, "pending": False}
+
+
+def _on_stop_signal(signum, frame):
+    """Raise KeyboardInterrupt, or, inside :func:`deferred_interrupt`, note it for the block's end."""
+    if _stop["deferred"]:
+        _stop["pending"] = True
+        return
+    raise KeyboardInterrupt
+
+
 @contextmanager
 def termination_as_interrupt():
-    """Within the block, SIGTERM (``kill``, a job scheduler's stop) raises KeyboardInterrupt in
-    the main thread, as Ctrl-C does, so that it ends the work the same way; in other threads,
-    where signals cannot be handled, nothing changes."""
+    """Within the block, SIGTERM (``kill``, a job scheduler's stop) and Ctrl-C (SIGINT) raise
+    KeyboardInterrupt in the main thread, so that both end the work the same way: at once,
+    or, inside :func:`deferred_interrupt`, when that block ends. In other threads, where
+    signals cannot be handled, nothing changes."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-
-    def terminate(signum, frame):
-        raise KeyboardInterrupt
-
-    previous_handler = signal.signal(signal.SIGTERM, terminate)
+    previous_handlers = {number: signal.signal(number, _on_stop_signal) for number in _STOP_SIGNALS}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous_handler)
+        for number, handler in previous_handlers.items():
+            signal.signal(number, handler)
+
+
+@contextmanager
+def deferred_interrupt():
+    """A stop signal that arrives inside the block raises KeyboardInterrupt when the block ends.
+
+    A run's step and its output run inside one: the compiled engine calls back into Python
+    while it steps, and an exception raised by a signal handler inside such a callback comes
+    out as a SystemError, not as the interrupt, and would end the run without its checkpoint.
+    """
+    outer = _stop["deferred"]
+    _stop["deferred"] = True
+    try:
+        yield
+    finally:
+        _stop["deferred"] = outer
+        if not outer and _stop["pending"]:
+            _stop["pending"] = False
+            raise KeyboardInterrupt
 
 
 @dataclass(frozen=True)
@@ -268,19 +297,20 @@ def run_with_output(
     with termination_as_interrupt():
         try:
             while simulation.state.step < steps:
-                _checked_step(simulation, out_dir, rows, clock)
-                step = simulation.state.step
-                if step % every == 0 or step == steps:
-                    rows.append(make_row())
-                    write_csv(out_dir / "timeseries.csv", rows)
-                    if on_output is not None:
-                        on_output(simulation, rows)
-                    if stop_when is not None and stop_when(simulation):
-                        break
-                if step % checkpoint_every == 0:
-                    save_checkpoint(checkpoint_path, simulation, rows, clock.seconds())
-                if reporter is not None:
-                    reporter.update(step)
+                with deferred_interrupt():
+                    _checked_step(simulation, out_dir, rows, clock)
+                    step = simulation.state.step
+                    if step % every == 0 or step == steps:
+                        rows.append(make_row())
+                        write_csv(out_dir / "timeseries.csv", rows)
+                        if on_output is not None:
+                            on_output(simulation, rows)
+                        if stop_when is not None and stop_when(simulation):
+                            break
+                    if step % checkpoint_every == 0:
+                        save_checkpoint(checkpoint_path, simulation, rows, clock.seconds())
+                    if reporter is not None:
+                        reporter.update(step)
         except KeyboardInterrupt:
             save_checkpoint(checkpoint_path, simulation, rows, clock.seconds())
             if reporter is not None:

@@ -76,6 +76,32 @@ def test_a_resumed_run_counts_the_seconds_of_every_part(tmp_path):
     assert second.seconds > first.seconds and second.cpu_seconds > first.cpu_seconds
 
 
+@pytest.mark.parametrize("signal_name", ["SIGTERM", "SIGINT"])
+def test_a_stop_signal_during_a_step_lets_the_step_finish_and_writes_the_checkpoint(tmp_path, signal_name):
+    # the compiled engine calls back into Python inside a step: an interrupt raised there
+    # would come out as a SystemError, so a stop waits until the step and its output are done
+    import os
+    import signal
+
+    from refdem.runner import RunInterrupted
+
+    simulation = Simulation(Scene.from_dict(grains_on_floor()))
+    step = simulation.step
+
+    def step_that_is_stopped_at_step_37():
+        if simulation.state.step == 36:
+            os.kill(os.getpid(), getattr(signal, signal_name))
+        step()
+
+    simulation.step = step_that_is_stopped_at_step_37
+    with pytest.raises(RunInterrupted, match="interrupted at step 37"):
+        run_with_output(simulation, tmp_path, 600)
+    assert int(load_npz(tmp_path / CHECKPOINT)["step"]) == 37
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handlers are restored
+    resumed = Simulation(Scene.from_dict(grains_on_floor()))
+    assert run_with_output(resumed, tmp_path, 600, resume=True).steps == 600 - 37
+
+
 def test_a_checkpoint_of_another_scene_is_refused(tmp_path):
     run_with_output(Simulation(Scene.from_dict(grains_on_floor())), tmp_path, 100)
     other = Simulation(Scene.from_dict(grains_on_floor(seed_velocity=-0.21)))

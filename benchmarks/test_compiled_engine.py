@@ -69,6 +69,32 @@ def test_compiled_and_vectorized_step_at_1400(benchmark):
     benchmark.pedantic(simulations["compiled"].step, rounds=20)
 
 
+def test_steps_in_one_call_against_one_call_per_step(benchmark):
+    """The Python around one compiled call per step (arguments in, a State out), measured as
+    the ratio of 20 single steps to 20 steps in one call (:meth:`Simulation.advance`), same
+    packing, alternated round by round, one thread (CPU time)."""
+    simulation = Simulation(packed_scene(1400), engine="compiled")
+    threads = numba.get_num_threads()
+    set_threads(1)
+    try:
+        simulation.advance(2)
+
+        def one_call_per_step():
+            for _ in range(20):
+                simulation.step()
+
+        samples = gates.alternated_seconds({"one call per step": one_call_per_step,
+                                            "one call": lambda: simulation.advance(20)}, rounds=9)
+        benchmark.pedantic(simulation.advance, args=(20,), rounds=3)
+    finally:
+        set_threads(threads)
+    ratio = gates.paired_ratio(samples, "one call per step", "one call")
+    milliseconds = {key: 1e3 * statistics.median(values) / 20 for key, values in samples.items()}
+    print(f"\nN = 1400, one thread: one call per step {milliseconds['one call per step']:.3f} ms/step, 20 steps in "
+          f"one call {milliseconds['one call']:.3f} ms/step, ratio {ratio:.3f} (CPU time)")
+    benchmark.extra_info["one_call_per_step_to_one_call"] = ratio
+
+
 def test_compiled_cost_exponent(benchmark):
     simulations = {count: Simulation(packed_scene(count), engine="compiled") for count in SCALING_COUNTS}
     for simulation in simulations.values():

@@ -6,7 +6,8 @@ A run in folder ``DIR`` writes
 - ``timeseries.csv``    one row at step 0 and every ``output.every`` steps;
 - ``checkpoint.npz``    the full state, the rows so far and the seconds spent, every
                         ``checkpoint_every`` steps, at the end, and when the run is
-                        interrupted (Ctrl-C, SIGTERM);
+                        interrupted (Ctrl-C, SIGTERM: the steps up to the next output
+                        are taken first, in one call for the compiled engine);
 - ``final_state.npz``   positions, angles, velocities at the end;
 - ``diagnostic.npz``    the last good state when a run stops on NaN or a runaway overlap.
 
@@ -77,8 +78,8 @@ def termination_as_interrupt():
 def deferred_interrupt():
     """A stop signal that arrives inside the block raises KeyboardInterrupt when the block ends.
 
-    A run's step and its output run inside one: the compiled engine calls back into Python
-    while it steps, and an exception raised by a signal handler inside such a callback comes
+    A run's steps up to its next output, and that output, run inside one: the compiled engine
+    calls back into Python while it steps, and an exception raised by a signal handler inside such a callback comes
     out as a SystemError, not as the interrupt, and would end the run without its checkpoint.
     """
     outer = _stop["deferred"]
@@ -298,7 +299,9 @@ def run_with_output(
         try:
             while simulation.state.step < steps:
                 with deferred_interrupt():
-                    _checked_step(simulation, out_dir, rows, clock)
+                    step = simulation.state.step
+                    _checked_advance(simulation, _next_event(step, steps, every, checkpoint_every) - step, out_dir,
+                                     rows, clock)
                     step = simulation.state.step
                     if step % every == 0 or step == steps:
                         rows.append(make_row())
@@ -358,15 +361,18 @@ def _first_rows(simulation: Simulation, out_dir: Path, first_row: dict, on_outpu
     return rows
 
 
-def _checked_step(simulation: Simulation, out_dir: Path, rows: list[dict], clock: RunClock) -> None:
-    """One step; when it fails (``SimulationError``), the last good state goes to
-    ``diagnostic.npz`` with the rows and the seconds so far, the CSV is written, and the
-    error is raised."""
-    last_good = simulation.state
+def _next_event(step: int, steps: int, every: int, checkpoint_every: int) -> int:
+    """The first step after ``step`` at which a run writes a row or a checkpoint or ends."""
+    return min(steps, (step // every + 1) * every, (step // checkpoint_every + 1) * checkpoint_every)
+
+
+def _checked_advance(simulation: Simulation, count: int, out_dir: Path, rows: list[dict], clock: RunClock) -> None:
+    """``count`` steps (:meth:`Simulation.advance`); when one fails (``SimulationError``), the
+    last good state goes to ``diagnostic.npz`` with the rows and the seconds so far, the CSV
+    is written, and the error is raised."""
     try:
-        simulation.step()
+        simulation.advance(count)
     except SimulationError:
-        simulation.state = last_good
         save_checkpoint(out_dir / DIAGNOSTIC, simulation, rows, clock.seconds())
         write_csv(out_dir / "timeseries.csv", rows)
         raise

@@ -182,23 +182,59 @@ class Simulation:
                               state.memory, state.step)
 
     def step(self) -> None:
-        """Advance one time step."""
+        """Advance one time step.
+
+        Raises
+        ------
+        SimulationError
+            When the step fails; the state is then the one before it.
+        """
         self.state = self._advance(self.state)
+
+    def advance(self, steps: int) -> None:
+        """Advance ``steps`` time steps, with the same result as ``steps`` calls of :meth:`step`.
+
+        The compiled engine takes them in one compiled call (no Python between the steps).
+
+        Raises
+        ------
+        SimulationError
+            When a step fails; the state is then the last good one, the state before the
+            failing step (for a diagnostic checkpoint).
+        """
+        remaining = int(steps)
+        while remaining > 0:
+            if self._compiled is None or remaining == 1:
+                self.step()
+                remaining -= 1
+                continue
+            done, state = self._compiled.advance_steps(self.state, remaining)
+            if state is not None:
+                self.state = state
+                return
+            # step done + 1 failed: the steps before it again (they repeat bit for bit), then
+            # that step alone, which raises its error with the last good state in place
+            self.advance(done)
+            self.step()
+            remaining -= done + 1
 
     def run(self, steps: int | None = None, until: float | None = None, callback=None) -> None:
         """Advance ``steps`` steps, or until ``time >= until``.
 
-        ``callback(simulation)`` is called after every step if given (observers, progress).
-        For output files, checkpoints and resume use :func:`refdem.runner.run_with_output`.
+        ``callback(simulation)`` is called after every step if given (observers, progress);
+        without one, ``steps`` are taken by :meth:`advance`. For output files, checkpoints and
+        resume use :func:`refdem.runner.run_with_output`.
         """
         if (steps is None) == (until is None):
             raise ValueError("give exactly one of steps= or until=")
         if steps is not None:
             target = self.state.step + int(steps)
+            if callback is None:
+                self.advance(target - self.state.step)
+                return
             while self.state.step < target:
                 self.step()
-                if callback is not None:
-                    callback(self)
+                callback(self)
         else:
             while self.state.time < until - 0.5 * self.model.dt:
                 self.step()

@@ -119,17 +119,18 @@ def test_a_continued_compression_resumes_bit_for_bit(tmp_path, monkeypatch):
     from refdem.runner import RunInterrupted
 
     run_cell(TINY_CELL, tmp_path / "whole")
-    original_step = Simulation.step
+    original_advance = Simulation.advance
     calls = {"count": 0}
 
-    def interrupt_once(simulation):
-        if simulation.scene.source["stage"]["name"] == "compression" and simulation.state.step == 25 \
+    def interrupt_once(simulation, steps):
+        # a run advances from output to output (every 20 steps): Ctrl-C before the steps from 20
+        if simulation.scene.source["stage"]["name"] == "compression" and simulation.state.step == 20 \
                 and not calls["count"]:
             calls["count"] += 1
             raise KeyboardInterrupt
-        original_step(simulation)
+        original_advance(simulation, steps)
 
-    monkeypatch.setattr(Simulation, "step", interrupt_once)
+    monkeypatch.setattr(Simulation, "advance", interrupt_once)
     with pytest.raises(RunInterrupted):
         run_cell(TINY_CELL, tmp_path / "parts")
     run_cell(TINY_CELL, tmp_path / "parts")
@@ -183,14 +184,14 @@ def test_a_compression_that_stops_leaves_a_summary_of_what_it_reached(tmp_path, 
     from refdem.biaxial.summary import read_summary
     from refdem.simulation import SimulationError
 
-    original_step = Simulation.step
+    original_advance = Simulation.advance
 
-    def stop_at_step_30(simulation):
-        if simulation.scene.source["stage"]["name"] == "compression" and simulation.state.step == 30:
+    def stop_at_step_31(simulation, steps):
+        if simulation.scene.source["stage"]["name"] == "compression" and simulation.state.step == 20:
             raise SimulationError("step 31: runaway overlap between bodies 'p1' and 'p2'", 31)
-        original_step(simulation)
+        original_advance(simulation, steps)
 
-    monkeypatch.setattr(Simulation, "step", stop_at_step_30)
+    monkeypatch.setattr(Simulation, "advance", stop_at_step_31)
     with pytest.raises(SimulationError):
         run_cell(TINY_CELL, tmp_path)
     summary = read_summary(tmp_path)

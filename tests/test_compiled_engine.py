@@ -287,3 +287,53 @@ def test_results_do_not_depend_on_the_number_of_threads():
     np.testing.assert_array_equal(states[0].position, states[1].position)
     np.testing.assert_array_equal(states[0].nordsieck, states[1].nordsieck)
     np.testing.assert_array_equal(states[0].memory.spring, states[1].memory.spring)
+
+
+def assert_same_state(state, reference) -> None:
+    """Every array of two states (positions to ledger and memory) equal bit for bit."""
+    arrays, expected = state.to_arrays(), reference.to_arrays()
+    assert sorted(arrays) == sorted(expected)
+    for name in expected:
+        np.testing.assert_array_equal(arrays[name], expected[name], err_msg=name)
+
+
+def test_steps_taken_in_one_call_are_the_bits_of_one_call_per_step():
+    # the compression: friction springs and areas kept, gravity, a driven lid and the servo
+    cell = BiaxialCell(particles=60)
+    scene = start_scene(cell, compression_setting(cell))
+    in_one_call, per_step = Simulation(scene, engine="compiled"), Simulation(scene, engine="compiled")
+    in_one_call.advance(2000)
+    for _ in range(2000):
+        per_step.step()
+    assert in_one_call.state.step == 2000 and in_one_call.state.contact_count > 40
+    assert in_one_call.state.ledger.friction > 0.0 and np.any(in_one_call.state.servo_speed != 0.0)
+    assert_same_state(in_one_call.state, per_step.state)
+
+
+def closing_squares() -> dict:
+    """Two squares one side apart closing at 2 × 30 m/s (15 % of the side per step): the
+    runaway-overlap limit (25 %) is crossed a few steps after they meet."""
+    side = 0.01
+    return {
+        "effects": ["normal_elastic"],
+        "bodies": [
+            {"name": "left", "shape": {"rectangle": [side, side]}, "position": [0.0, 0.0], "velocity": [30.0, 0.0]},
+            {"name": "right", "shape": {"rectangle": [side, side]}, "position": [2.0 * side, 0.0],
+             "velocity": [-30.0, 0.0]},
+        ],
+    }
+
+
+def test_a_step_that_fails_inside_one_call_raises_its_error_with_the_last_good_state():
+    from refdem.simulation import SimulationError
+
+    in_one_call = Simulation(Scene.from_dict(closing_squares()), engine="compiled")
+    per_step = Simulation(Scene.from_dict(closing_squares()), engine="compiled")
+    with pytest.raises(SimulationError) as expected:
+        for _ in range(100):
+            per_step.step()
+    with pytest.raises(SimulationError) as caught:
+        in_one_call.advance(100)
+    assert caught.value.step == expected.value.step > 5 and str(caught.value) == str(expected.value)
+    assert in_one_call.state.step == caught.value.step - 1
+    assert_same_state(in_one_call.state, per_step.state)

@@ -77,9 +77,11 @@ def test_a_resumed_run_counts_the_seconds_of_every_part(tmp_path):
 
 
 @pytest.mark.parametrize("signal_name", ["SIGTERM", "SIGINT"])
-def test_a_stop_signal_during_a_step_lets_the_step_finish_and_writes_the_checkpoint(tmp_path, signal_name):
-    # the compiled engine calls back into Python inside a step: an interrupt raised there
-    # would come out as a SystemError, so a stop waits until the step and its output are done
+def test_a_stop_signal_during_the_steps_lets_them_finish_to_the_next_output_and_writes_the_checkpoint(
+        tmp_path, signal_name):
+    # the compiled engine calls back into Python inside its steps: an interrupt raised there
+    # would come out as a SystemError, so a stop waits until the steps up to the next output
+    # (every 50 steps here) and that output are done
     import os
     import signal
 
@@ -94,12 +96,13 @@ def test_a_stop_signal_during_a_step_lets_the_step_finish_and_writes_the_checkpo
         step()
 
     simulation.step = step_that_is_stopped_at_step_37
-    with pytest.raises(RunInterrupted, match="interrupted at step 37"):
+    with pytest.raises(RunInterrupted, match="interrupted at step 50"):
         run_with_output(simulation, tmp_path, 600)
-    assert int(load_npz(tmp_path / CHECKPOINT)["step"]) == 37
+    assert int(load_npz(tmp_path / CHECKPOINT)["step"]) == 50
+    assert len(read_csv(tmp_path / "timeseries.csv")["step"]) == 2  # the rows of steps 0 and 50
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handlers are restored
     resumed = Simulation(Scene.from_dict(grains_on_floor()))
-    assert run_with_output(resumed, tmp_path, 600, resume=True).steps == 600 - 37
+    assert run_with_output(resumed, tmp_path, 600, resume=True).steps == 600 - 50
 
 
 def test_a_checkpoint_of_another_scene_is_refused(tmp_path):

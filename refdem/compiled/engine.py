@@ -21,15 +21,17 @@ from refdem.contact_memory import ContactMemory
 from refdem.detection import Contacts
 from refdem.forces import ContactResult
 from refdem.integrate import pascal_matrix
-from refdem.state import State
+from refdem.state import Ledger, State
 
 _machine_code = {"ready": False, "seconds": 0.0}
+#: The compiled functions that take steps (one, or many in one call).
+_STEP_FUNCTIONS = (compiled_step.advance, compiled_step.advance_steps)
 
 
 def _machine_code_cached() -> bool:
-    """Whether the step's machine code is in numba's on-disk cache (its index file exists)."""
+    """Whether the steps' machine code is in numba's on-disk cache (their index files exist)."""
     try:
-        return Path(compiled_step.advance._cache._cache_file._index_path).is_file()
+        return all(Path(function._cache._cache_file._index_path).is_file() for function in _STEP_FUNCTIONS)
     except AttributeError:
         return False
 
@@ -46,10 +48,10 @@ def _timed_first_call(function, *arguments):
     started = time.perf_counter()
     result = function(*arguments)
     _machine_code["seconds"] += time.perf_counter() - started
-    if function is compiled_step.advance:
+    if function in _STEP_FUNCTIONS:
         _machine_code["ready"] = True
         compiled = any(any(dispatcher.stats.cache_misses.values())
-                       for dispatcher in (compiled_step.advance, compiled_step.evaluate))
+                       for dispatcher in (*_STEP_FUNCTIONS, compiled_step.evaluate))
         how = "compiled and cached for later runs" if compiled else "loaded from the on-disk cache"
         print(f"[refdem] compiled engine: machine code {how} in {_machine_code['seconds']:.1f} s", file=sys.stderr)
     return result
@@ -180,6 +182,34 @@ class CompiledEngine:
             new_memory = ContactMemory.remember(first * self.model.monomer_count + second, spring, contacts.area)
         return body_force, body_torque, contacts, result, new_memory
 
+    def _step_arguments(self, state: State) -> tuple:
+        """The arguments of :func:`refdem.compiled.step.advance` at ``state``."""
+        return (state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
+                *self._memory_arrays(state.memory), self._neighbour_list, state.servo_speed, *self._geometry,
+                self._monomer_offsets, *self._bodies, *self._gear, *self._servo, self.parameters,
+                self._current_switches())
+
+    def _state_after(self, state: State, steps: int, outputs: tuple, ledger: Ledger) -> State:
+        """The :class:`State` ``steps`` steps after ``state`` from the outputs of its last step."""
+        (_, position, angle, velocity, angular_velocity, nordsieck, keys, spring, area, servo_speed,
+         body_force, contact_count, body_contact_count, *_) = outputs
+        step = state.step + steps
+        return State(
+            step=step,
+            time=step * self.model.dt,
+            position=position,
+            angle=angle,
+            velocity=velocity,
+            angular_velocity=angular_velocity,
+            nordsieck=nordsieck,
+            memory=ContactMemory(keys, spring, area) if self.needs_memory else None,
+            ledger=ledger,
+            servo_speed=servo_speed,
+            body_force=body_force,
+            contact_count=int(contact_count),
+            body_contact_count=int(body_contact_count),
+        )
+
     def advance(self, state: State):
         """The state one step later, and what went wrong if anything.
 
@@ -193,29 +223,32 @@ class CompiledEngine:
         worst : tuple
             (ratio, first monomer, second monomer) of the deepest overlap.
         """
-        outputs = _timed_first_call(
-            compiled_step.advance, state.position, state.angle, state.velocity, state.angular_velocity, state.nordsieck,
-            *self._memory_arrays(state.memory), self._neighbour_list, state.servo_speed, *self._geometry,
-            self._monomer_offsets, *self._bodies, *self._gear, *self._servo, self.parameters,
-            self._current_switches(),
-        )
-        (status, position, angle, velocity, angular_velocity, nordsieck, keys, spring, area, servo_speed,
-         body_force, contact_count, body_contact_count, power, worst_ratio, worst_first, worst_second,
-         self._neighbour_list) = outputs
-        step = state.step + 1
-        new_state = State(
-            step=step,
-            time=step * self.model.dt,
-            position=position,
-            angle=angle,
-            velocity=velocity,
-            angular_velocity=angular_velocity,
-            nordsieck=nordsieck,
-            memory=ContactMemory(keys, spring, area) if self.needs_memory else None,
-            ledger=state.ledger.advanced(power, self.model.dt),
-            servo_speed=servo_speed,
-            body_force=body_force,
-            contact_count=int(contact_count),
-            body_contact_count=int(body_contact_count),
-        )
-        return int(status), new_state, (float(worst_ratio), int(worst_first), int(worst_second))
+        outputs = _timed_first_call(compiled_step.advance, *self._step_arguments(state))
+        self._neighbour_list = outputs[17]
+        power = outputs[13]
+        new_state = self._state_after(state, 1, outputs, state.ledger.advanced(power, self.model.dt))
+        return int(outputs[0]), new_state, (float(outputs[14]), int(outputs[15]), int(outputs[16]))
+
+    def advance_steps(self, state: State, count: int):
+        """Up to ``count`` steps in one compiled call (:func:`refdem.compiled.step.advance_steps`),
+        the same bits as ``count`` calls of :meth:`advance`; it stops at the first step that fails.
+
+        Returns
+        -------
+        done : int
+            Steps completed (``count`` unless one failed).
+        state : State or None
+            The state after them (None when a step failed: :meth:`advance` from the last good
+            state gives the failing step's arrays and error).
+        """
+        ledger = state.ledger
+        recorded = np.array([ledger.elastic, ledger.damping, ledger.friction, ledger.wall_work,
+                             *ledger.previous_power], dtype=np.float64)
+        done, outputs, summed = _timed_first_call(compiled_step.advance_steps, int(count), recorded,
+                                                  *self._step_arguments(state))
+        self._neighbour_list = outputs[17]
+        if done < count:
+            return int(done), None
+        new_ledger = Ledger(elastic=float(summed[0]), damping=float(summed[1]), friction=float(summed[2]),
+                            wall_work=float(summed[3]), previous_power=summed[4:].copy())
+        return int(done), self._state_after(state, int(done), outputs, new_ledger)

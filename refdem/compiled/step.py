@@ -2,7 +2,8 @@
 
 ``advance`` runs the whole step of ``docs/model.md#time-integration`` inside compiled code:
 Gear predictor, kinematic walls, world monomers, broad phase, overlaps, the contact law,
-accelerations, Gear corrector, energy-ledger powers and the pressure servo (paper eqs. 4–5).
+accelerations, Gear corrector, energy-ledger powers and the pressure servo (paper eqs. 4–5);
+``advance_steps`` runs many of them in one call, with the energy ledger's trapezoidal sums.
 The Python side (:mod:`refdem.compiled.engine`) only packs the state into arrays and back,
 so the rest of the program sees the same :class:`~refdem.state.State` whatever engine ran.
 
@@ -490,3 +491,64 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
     return (status, position, angle, velocity, angular_velocity, corrected, keys, spring, areas, new_servo_speed,
             body_force, len(first), _body_contact_count(first, second, monomer_body, is_free), power, worst_ratio,
             worst_first, worst_second, neighbour_list)
+
+
+#: Entries of the ledger array of :func:`advance_steps`: the integrated elastic, damping,
+#: friction and wall work [J], then the four powers of the last step [W]
+#: (:class:`refdem.state.Ledger`).
+LEDGER_FIELDS = 8
+
+
+@njit(cache=True)
+def advance_steps(count, ledger, position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring,
+                  memory_area, neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body,
+                  monomer_centroid, monomer_area, monomer_offsets, mass, inertia, is_free, is_wall, free, driven,
+                  pascal, corrector, servo_body, servo_pressure, servo_direction, servo_gap_bodies, parameters,
+                  switches):
+    """Up to ``count`` steps of :func:`advance` in one call, stopping at the first that fails.
+
+    The energy ledger is summed as :meth:`refdem.state.Ledger.advanced` sums it (the same
+    operations in the same order), so ``count`` steps here give the bits of ``count`` calls of
+    :func:`advance`.
+
+    Parameters
+    ----------
+    count : int
+        Steps to take (at least 1).
+    ledger : ndarray, shape (LEDGER_FIELDS,)
+        The ledger before the first step (see ``LEDGER_FIELDS``).
+    position, ... switches
+        As :func:`advance`.
+
+    Returns
+    -------
+    done : int
+        Steps completed: ``count``, or the steps before the one that failed.
+    outputs : tuple
+        What :func:`advance` returned for the last step taken (the failing one if any).
+    ledger : ndarray, shape (LEDGER_FIELDS,)
+        The ledger after the ``done`` completed steps.
+    """
+    ledger = ledger.copy()
+    outputs = advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
+                      neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid,
+                      monomer_area, monomer_offsets, mass, inertia, is_free, is_wall, free, driven, pascal, corrector,
+                      servo_body, servo_pressure, servo_direction, servo_gap_bodies, parameters, switches)
+    done = 0
+    while outputs[0] == STATUS_OK:
+        done += 1
+        power = outputs[13]
+        for term in range(4):
+            increment = 0.5 * (ledger[4 + term] + power[term]) * parameters.dt
+            ledger[term] = ledger[term] - increment
+            ledger[4 + term] = power[term]
+        if done == count:
+            break
+        (_, position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
+         servo_speed) = outputs[:10]
+        outputs = advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring,
+                          memory_area, outputs[17], servo_speed, frame_x, frame_y, vertex_count, monomer_body,
+                          monomer_centroid, monomer_area, monomer_offsets, mass, inertia, is_free, is_wall, free,
+                          driven, pascal, corrector, servo_body, servo_pressure, servo_direction, servo_gap_bodies,
+                          parameters, switches)
+    return done, outputs, ledger

@@ -79,8 +79,9 @@ def deferred_interrupt():
     """A stop signal that arrives inside the block raises KeyboardInterrupt when the block ends.
 
     A run's steps up to its next output, and that output, run inside one: the compiled engine
-    calls back into Python while it steps, and an exception raised by a signal handler inside such a callback comes
-    out as a SystemError, not as the interrupt, and would end the run without its checkpoint.
+    calls back into Python while it steps, and an exception raised by a signal handler inside
+    such a callback comes out as a SystemError, not as the interrupt, and would end the run
+    without its checkpoint.
     """
     outer = _stop["deferred"]
     _stop["deferred"] = True

@@ -222,24 +222,25 @@ class Simulation:
         """Advance ``steps`` steps, or until ``time >= until``.
 
         ``callback(simulation)`` is called after every step if given (observers, progress);
-        without one, ``steps`` are taken by :meth:`advance`. For output files, checkpoints and
+        without one, the steps are taken by :meth:`advance`. For output files, checkpoints and
         resume use :func:`refdem.runner.run_with_output`.
         """
         if (steps is None) == (until is None):
             raise ValueError("give exactly one of steps= or until=")
         if steps is not None:
             target = self.state.step + int(steps)
-            if callback is None:
-                self.advance(target - self.state.step)
-                return
-            while self.state.step < target:
-                self.step()
-                callback(self)
         else:
-            while self.state.time < until - 0.5 * self.model.dt:
-                self.step()
-                if callback is not None:
-                    callback(self)
+            # the first step whose time reaches until - dt/2 (a step's time is step · dt)
+            target, time = self.state.step, self.state.time
+            while time < until - 0.5 * self.model.dt:
+                target += 1
+                time = target * self.model.dt
+        if callback is None:
+            self.advance(target - self.state.step)
+            return
+        while self.state.step < target:
+            self.step()
+            callback(self)
 
     # ------------------------------------------------------------------ internals
     def _initial_state(self) -> State:

@@ -42,6 +42,20 @@ def test_time_step_and_clock():
         Simulation(Scene.from_dict(two_squares()), engine="fast")
 
 
+@pytest.mark.parametrize("engine", ["vectorized", "compiled"])
+def test_a_run_until_a_time_takes_the_steps_of_one_step_at_a_time(engine):
+    # without a callback the steps go to Simulation.advance; with one, one step at a time
+    in_one_go, one_at_a_time = (Simulation(Scene.from_dict(two_squares()), engine=engine) for _ in range(2))
+    seen = []
+    in_one_go.run(until=0.004)
+    one_at_a_time.run(until=0.004, callback=lambda simulation: seen.append(simulation.state.step))
+    assert in_one_go.state.step == one_at_a_time.state.step == seen[-1] == len(seen) > 100
+    assert in_one_go.time >= 0.004 - 0.5 * in_one_go.dt > in_one_go.time - in_one_go.dt
+    np.testing.assert_array_equal(in_one_go.state.position, one_at_a_time.state.position)
+    np.testing.assert_array_equal(in_one_go.state.velocity, one_at_a_time.state.velocity)
+    assert in_one_go.energy() == one_at_a_time.energy()
+
+
 def test_free_flight_is_exact_uniform_motion():
     simulation = simulate(Scene.from_dict(two_squares(gap=0.01)), steps=50)
     # no contact yet (gap 1 cm, closing at 0.2 m/s for 50 dt ~ 1e-3 s): x = x0 + v t up to rounding

@@ -224,10 +224,9 @@ class CompiledEngine:
             (ratio, first monomer, second monomer) of the deepest overlap.
         """
         outputs = _timed_first_call(compiled_step.advance, *self._step_arguments(state))
-        self._neighbour_list = outputs[17]
-        power = outputs[13]
+        status, *_, power, worst_ratio, worst_first, worst_second, self._neighbour_list = outputs
         new_state = self._state_after(state, 1, outputs, state.ledger.advanced(power, self.model.dt))
-        return int(outputs[0]), new_state, (float(outputs[14]), int(outputs[15]), int(outputs[16]))
+        return int(status), new_state, (float(worst_ratio), int(worst_first), int(worst_second))
 
     def advance_steps(self, state: State, count: int):
         """Up to ``count`` steps in one compiled call (:func:`refdem.compiled.step.advance_steps`),
@@ -249,6 +248,5 @@ class CompiledEngine:
         self._neighbour_list = outputs[17]
         if done < count:
             return int(done), None
-        new_ledger = Ledger(elastic=float(summed[0]), damping=float(summed[1]), friction=float(summed[2]),
-                            wall_work=float(summed[3]), previous_power=summed[4:].copy())
+        new_ledger = Ledger(*summed[:4].tolist(), previous_power=summed[4:].copy())
         return int(done), self._state_after(state, int(done), outputs, new_ledger)

@@ -51,11 +51,12 @@ from refdem.geometry import LENGTH_TOLERANCE, TOUCHING_AREA_TOLERANCE
 RESULT_FIELDS = 10
 
 
-#: Rows of the work buffer of :func:`pair_overlap` (see :func:`work_buffer`).
+#: Rows of the work buffer of :func:`pair_overlap` (see :func:`work_buffer`); ``_DISTANCE`` holds
+#: the signed distances of :func:`_clip_half_plane`.
 _P_X, _P_Y, _Q_X, _Q_Y, _P_LENGTH, _Q_LENGTH, _A_X, _A_Y, _B_X, _B_Y, _ON_BOTH = range(11)
 _CANDIDATE_X, _CANDIDATE_Y, _CLUSTER_X, _CLUSTER_Y, _CLUSTER_SIZE, _CLUSTER_FIRST = range(11, 17)
-_A_ON_Q, _B_ON_Q, _P_PROJECTION, _Q_PROJECTION, _CHAIN = range(17, 22)
-WORK_ROWS = 22
+_A_ON_Q, _B_ON_Q, _P_PROJECTION, _Q_PROJECTION, _CHAIN, _DISTANCE = range(17, 23)
+WORK_ROWS = 23
 #: Mark of the edge that closes the front chain of P (see :func:`_front_polygon`).
 _CLOSING_EDGE = 2.0
 #: Relative widening (× s·|u|) of the slab that selects the front chains: far above the
@@ -83,36 +84,43 @@ def _clip_half_plane(work, source, target, count, start_x, start_y, end_x, end_y
     row ``_on_q_row(source)`` marks the edges (vertex i → i + 1) that lie on a line of
     Q. Points on the line are kept; a crossing point is inserted only where an edge crosses
     the line strictly. A point leaving the half-plane starts an edge on the clipping line (a
-    line of Q); every other output edge continues the input edge it came from. One pass: every
-    vertex's slot is written and the count advances only for kept points, so a polygon that
-    the line does not cut comes out as a copy; a crossing point (at most two per line) is
-    computed only where an edge crosses (a branch: measured about 6 % faster for the whole kernel
-    than computing a crossing for every edge and keeping it only where one is).
+    line of Q); every other output edge continues the input edge it came from.
+
+    Two passes: the first takes every vertex's signed distance (row ``_DISTANCE``). A line
+    that leaves every vertex inside cuts nothing, and the polygon stays where it is (the
+    copy a single pass would write is skipped: 0–12 % faster for the whole kernel on the
+    paper cells, every bit the same). Otherwise the second pass writes the kept points, and
+    a crossing point (at most two per line) only where an edge crosses (a branch).
 
     Returns
     -------
+    rows : int
+        First row of the clipped polygon: ``source`` when the line cuts nothing, else
+        ``target``.
     written : int
-        Vertices written to rows ``target`` (below 3: nothing of the polygon is left).
+        Its vertices (below 3: nothing of the polygon is left).
     near : bool
         Some vertex lies within ``tolerance`` of the line (a degenerate pair).
     """
     direction_x = end_x - start_x
     direction_y = end_y - start_y
     near_limit = tolerance * tolerance * (direction_x * direction_x + direction_y * direction_y)
+    near = False
+    outside = False
+    for index in range(count):
+        distance = direction_x * (work[source + 1, index] - start_y) - direction_y * (work[source, index] - start_x)
+        work[_DISTANCE, index] = distance
+        near |= distance * distance <= near_limit
+        outside |= distance < 0.0
+    if not outside:
+        return source, count, near
     source_on_q = _on_q_row(source)
     target_on_q = _on_q_row(target)
-    first_distance = direction_x * (work[source + 1, 0] - start_y) - direction_y * (work[source, 0] - start_x)
-    current_distance = first_distance
-    near = False
     written = 0
     for index in range(count):
         following = index + 1 if index + 1 < count else 0
-        if following == 0:
-            following_distance = first_distance
-        else:
-            following_distance = (direction_x * (work[source + 1, following] - start_y)
-                                  - direction_y * (work[source, following] - start_x))
-        near |= current_distance * current_distance <= near_limit
+        current_distance = work[_DISTANCE, index]
+        following_distance = work[_DISTANCE, following]
         work[target, written] = work[source, index]
         work[target + 1, written] = work[source + 1, index]
         work[target_on_q, written] = work[source_on_q, index]
@@ -125,8 +133,7 @@ def _clip_half_plane(work, source, target, count, start_x, start_y, end_x, end_y
                 work[source + 1, following] - work[source + 1, index])
             work[target_on_q, written] = 1.0 if current_distance > 0.0 else work[source_on_q, index]
             written += 1
-        current_distance = following_distance
-    return written, near
+    return target, written, near
 
 
 @njit(cache=True, inline="always")
@@ -636,9 +643,11 @@ def _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, toler
             if side > 0.0:
                 continue
             return vertices, 0, degenerate
-        count, near = _clip_half_plane(work, vertices, spare, count, start_x, start_y, end_x, end_y, tolerance)
+        result, count, near = _clip_half_plane(work, vertices, spare, count, start_x, start_y, end_x, end_y,
+                                               tolerance)
         degenerate = degenerate or near
-        vertices, spare = spare, vertices
+        if result != vertices:
+            vertices, spare = spare, vertices
         if count < 3:
             return vertices, count, degenerate
     return vertices, count, degenerate

@@ -537,12 +537,15 @@ def advance_steps(count, ledger, position, angle, velocity, angular_velocity, no
         The ledger after the ``done`` completed steps.
     """
     ledger = ledger.copy()
-    outputs = advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
-                      neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid,
-                      monomer_area, monomer_offsets, mass, inertia, is_free, is_wall, free, driven, pascal, corrector,
-                      servo_body, servo_pressure, servo_direction, servo_gap_bodies, parameters, switches)
     done = 0
-    while outputs[0] == STATUS_OK:
+    while True:
+        outputs = advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring,
+                          memory_area, neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body,
+                          monomer_centroid, monomer_area, monomer_offsets, mass, inertia, is_free, is_wall, free,
+                          driven, pascal, corrector, servo_body, servo_pressure, servo_direction, servo_gap_bodies,
+                          parameters, switches)
+        if outputs[0] != STATUS_OK:
+            break
         done += 1
         power = outputs[13]
         for term in range(4):
@@ -553,9 +556,5 @@ def advance_steps(count, ledger, position, angle, velocity, angular_velocity, no
             break
         (_, position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
          servo_speed) = outputs[:10]
-        outputs = advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring,
-                          memory_area, outputs[17], servo_speed, frame_x, frame_y, vertex_count, monomer_body,
-                          monomer_centroid, monomer_area, monomer_offsets, mass, inertia, is_free, is_wall, free,
-                          driven, pascal, corrector, servo_body, servo_pressure, servo_direction, servo_gap_bodies,
-                          parameters, switches)
+        neighbour_list = outputs[17]
     return done, outputs, ledger

@@ -457,7 +457,9 @@ class Simulation:
         return SimulationError(
             f"step {step}: runaway overlap between bodies {names[0]!r} and {names[1]!r}: "
             f"overlap area {ratio:.3g} of the smaller monomer exceeds max_overlap_fraction = "
-            f"{self.scene.max_overlap_fraction} (time step too large, or bodies set up overlapping?)",
+            f"{self.scene.max_overlap_fraction} (time step too large, bodies set up overlapping, or a load "
+            f"larger than a contact of this Young's modulus can carry: the overlap model holds only while "
+            f"overlaps stay small)",
             step,
         )
 

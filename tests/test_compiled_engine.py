@@ -268,6 +268,22 @@ def test_threaded_and_serial_overlaps_are_bit_identical():
     np.testing.assert_array_equal(results[0][0], results[1][0])
 
 
+def test_world_geometry_gives_the_boxes_and_discs_of_its_vertices_bit_for_bit():
+    from refdem.compiled.broad_phase import bounding_boxes
+    from refdem.compiled.overlap import bounding_discs
+    from refdem.compiled.step import world_geometry
+
+    simulation = Simulation(start_scene(BiaxialCell(particles=40, constriction=0.3, monomers=4)), engine="compiled")
+    simulation.run(steps=20)
+    frame_x, frame_y, vertex_count, monomer_body = simulation._compiled._geometry[:4]
+    assert len(set(vertex_count)) > 1  # padded rows: polygons with fewer vertices than the widest
+    x, y, lower, upper, centre, radius = world_geometry(frame_x, frame_y, vertex_count, monomer_body,
+                                                        simulation.state.position, simulation.state.angle)
+    for computed, expected in zip((lower, upper, centre, radius),
+                                  (*bounding_boxes(x, y, vertex_count), *bounding_discs(x, y, vertex_count))):
+        np.testing.assert_array_equal(computed, expected)
+
+
 def test_results_do_not_depend_on_the_number_of_threads():
     import numba
 

@@ -726,13 +726,21 @@ def overlap_pairs(x, y, count, first, second, need_midpoint):
 @njit(cache=True, inline="always")
 def disc_of(x, y, count, monomer, centre, radius):
     """Write the disc of polygon ``monomer`` (row of x, y) into ``centre`` (M, 2), ``radius`` (M,)."""
-    centre_x = 0.0
-    centre_y = 0.0
+    sum_x = 0.0
+    sum_y = 0.0
     for index in range(count[monomer]):
-        centre_x += x[monomer, index]
-        centre_y += y[monomer, index]
-    centre_x /= count[monomer]
-    centre_y /= count[monomer]
+        sum_x += x[monomer, index]
+        sum_y += y[monomer, index]
+    disc_around_mean(x, y, count, monomer, sum_x, sum_y, centre, radius)
+
+
+@njit(cache=True, inline="always")
+def disc_around_mean(x, y, count, monomer, sum_x, sum_y, centre, radius):
+    """Write the disc of polygon ``monomer`` whose vertex coordinates sum to ``sum_x``,
+    ``sum_y`` (summed in vertex order): centre the vertex mean, radius the largest vertex
+    distance from it, as one square root of the largest squared distance."""
+    centre_x = sum_x / count[monomer]
+    centre_y = sum_y / count[monomer]
     largest = 0.0
     for index in range(count[monomer]):
         offset_x = x[monomer, index] - centre_x

@@ -187,7 +187,8 @@ def packing_rows(summaries: dict) -> list[str]:
         values = {**preparation["packing"], "held": "yes" if preparation["held"] else
                   "no: " + ", ".join(key for key, value in preparation["criteria"].items() if not value["held"]),
                   "time": preparation["time"], "cpu_seconds": preparation["cpu_seconds"]}
-        cells = [values[key] if isinstance(values[key], str) else format(values[key], PACKING_FORMATS.get(key, ".3g"))
+        cells = [values[key] if isinstance(values[key], str) else
+                 "–" if values[key] is None else format(values[key], PACKING_FORMATS.get(key, ".3g"))
                  for key, _ in PACKING_HEADINGS]
         lines.append(f"| {name} | " + " | ".join(cells) + f" | [png](runs/{name}/prepared.png) |")
     return lines
@@ -331,7 +332,8 @@ def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) ->
         "claims the interval must lie above 1.", "",
         "## The prepared packings (first sample of each compression)", "", *packing_rows(summaries), "",
         "⟨cos 2θ⟩: orientation order of the particles' long axes (+1 lying, −1 upright); fabric a and its "
-        "direction: the contact-normal anisotropy and its major axis from the horizontal.", "",
+        "direction: the contact-normal anisotropy and its major axis from the horizontal. CPU of “–”: not "
+        "known, as a part of the preparation ran on a commit whose checkpoints did not record seconds.", "",
     ]
     for data in datasets:
         lines += protocol_section(data)

@@ -43,9 +43,10 @@ def test_the_first_claims_come_first_for_every_seed():
 
 
 def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, stopped=None, fabric=(0.1, 0.0),
-                  held=True) -> None:
+                  held=True, cpu_seconds=10.0) -> None:
     """A finished run: summary with known measures, a prepared packing with the contact
-    fabric ``fabric`` = (a, direction in degrees), and a compression CSV with a humped curve."""
+    fabric ``fabric`` = (a, direction in degrees), a preparation of ``cpu_seconds`` (None: not
+    recorded), and a compression CSV with a humped curve."""
     strain = np.linspace(0.0, 0.1, 101)
     sigma3 = np.full_like(strain, 1e4)
     sigma1 = sigma3 + peak_deviator * np.minimum(strain / 0.03, 1.0) * np.exp(-np.maximum(strain - 0.03, 0) / 0.2)
@@ -62,7 +63,7 @@ def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, 
     compression = {"stopped": stopped, "final_strain": 0.1}
     packing = {name: 1.0 for name in PACKING_COLUMNS}
     packing.update(fabric_a=fabric[0], fabric_direction=fabric[1])
-    preparation = {"held": held, "forced": not held, "packing": packing, "time": 0.5, "cpu_seconds": 10.0,
+    preparation = {"held": held, "forced": not held, "packing": packing, "time": 0.5, "cpu_seconds": cpu_seconds,
                    "criteria": {"rms_speed": {"value": 5e-4, "limit": "<= 0.001 m/s", "held": held}}}
     (folder / "summary.json").write_text(json.dumps({"cell": asdict(cell), "measures": measures,
                                                      "compression": compression, "preparation": preparation}))
@@ -84,7 +85,8 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
     unsettled = paper_campaign.run_name("c0-e1.0", 1, "deposited")
     synthetic_run(tmp_path / "runs" / unsettled, runs[unsettled], 9e9, 100.0, held=False)
     quarter = paper_campaign.run_name("c30-e1.0-Y4", 1)
-    synthetic_run(tmp_path / "runs" / quarter, runs[quarter], 2e4, 100.0, stopped="step 9: runaway overlap")
+    synthetic_run(tmp_path / "runs" / quarter, runs[quarter], 2e4, 100.0, stopped="step 9: runaway overlap",
+                  cpu_seconds=None)
     assert main(["figures", "--paper", "--out", str(tmp_path)]) == 0
     text = (tmp_path / "results.md").read_text()
     rows = {(claim.numerator, measure): (interval, outcome)
@@ -102,6 +104,8 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
     assert "×1.700" in line and "×1.200" in line  # isotropic, then deposited
     assert "fluctuations grow with elongation (solid, ε 1.8 / 1.0) | ×1.200" in text  # (110+120+130)/300
     assert "- c30-e1.0-Y4-isotropic-seed1: at ε1 = 10.00 % (step 9: runaway overlap)" in text
+    assert "| 0.500 | 10 | [png](runs/solid-e1.0-isotropic-seed1/prepared.png) |" in text  # preparation s, CPU s
+    assert "| 0.500 | – | [png](runs/c30-e1.0-Y4-isotropic-seed1/prepared.png) |" in text  # CPU not recorded
     assert f"1 excluded from every verdict because their preparation missed an end criterion ({unsettled})" in text
     assert "9e+09" not in text and "9.000e+09" not in text  # the excluded run's measures appear nowhere
     isotropic = text.split("## Preparation \"isotropic\"")[1].split("## Preparation \"deposited\"")[0]

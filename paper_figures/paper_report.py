@@ -332,8 +332,10 @@ def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) ->
         "claims the interval must lie above 1.", "",
         "## The prepared packings (first sample of each compression)", "", *packing_rows(summaries), "",
         "⟨cos 2θ⟩: orientation order of the particles' long axes (+1 lying, −1 upright); fabric a and its "
-        "direction: the contact-normal anisotropy and its major axis from the horizontal. CPU of “–”: not "
-        "known, as a part of the preparation ran on a commit whose checkpoints did not record seconds.", "",
+        "direction: the contact-normal anisotropy and its major axis from the horizontal."
+        + (" CPU of “–”: not known, as a part of the preparation ran on a commit whose checkpoints did not "
+           "record seconds." if any(summary["preparation"]["cpu_seconds"] is None for summary in summaries.values())
+           else ""), "",
     ]
     for data in datasets:
         lines += protocol_section(data)

@@ -106,6 +106,7 @@ def test_results_from_synthetic_runs_give_the_known_ratios_and_verdicts(tmp_path
     assert "- c30-e1.0-Y4-isotropic-seed1: at ε1 = 10.00 % (step 9: runaway overlap)" in text
     assert "| 0.500 | 10 | [png](runs/solid-e1.0-isotropic-seed1/prepared.png) |" in text  # preparation s, CPU s
     assert "| 0.500 | – | [png](runs/c30-e1.0-Y4-isotropic-seed1/prepared.png) |" in text  # CPU not recorded
+    assert "CPU of “–”: not known" in text
     assert f"1 excluded from every verdict because their preparation missed an end criterion ({unsettled})" in text
     assert "9e+09" not in text and "9.000e+09" not in text  # the excluded run's measures appear nowhere
     isotropic = text.split("## Preparation \"isotropic\"")[1].split("## Preparation \"deposited\"")[0]

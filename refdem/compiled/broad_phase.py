@@ -25,7 +25,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from refdem.compiled.jit import compiled
 
 #: Monomers whose box side exceeds this multiple of the median side are not put on the grid.
 LARGE_MONOMER_FACTOR = 4.0
@@ -33,7 +34,7 @@ LARGE_MONOMER_FACTOR = 4.0
 MAX_CELLS_PER_MONOMER = 4.0
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def box_of(x, y, count, monomer, lower, upper):
     """Write the box of polygon ``monomer`` (row of x, y) into ``lower``, ``upper`` (M, 2)."""
     low_x = high_x = x[monomer, 0]
@@ -49,7 +50,7 @@ def box_of(x, y, count, monomer, lower, upper):
     upper[monomer, 1] = high_y
 
 
-@njit(cache=True)
+@compiled
 def bounding_boxes(x, y, count):
     """Boxes of polygons given as rows of x, y (M, n_max): ``(lower (M, 2), upper (M, 2))`` [m]."""
     monomers = len(count)
@@ -60,13 +61,13 @@ def bounding_boxes(x, y, count):
     return lower, upper
 
 
-@njit(cache=True)
+@compiled
 def _boxes_overlap(lower, upper, first, second):
     return (lower[first, 0] <= upper[second, 0] and lower[second, 0] <= upper[first, 0]
             and lower[first, 1] <= upper[second, 1] and lower[second, 1] <= upper[first, 1])
 
 
-@njit(cache=True)
+@compiled
 def _box_sides(lower, upper):
     """Largest side of every box (M,) [m], and whether all its corners are finite (M,)."""
     monomers = len(lower)
@@ -79,13 +80,13 @@ def _box_sides(lower, upper):
     return side, finite
 
 
-@njit(cache=True)
+@compiled
 def _median_side(side, finite):
     """Median side of the finite boxes (0 when there are none) [m]."""
     return np.median(side[finite]) if finite.any() else 0.0
 
 
-@njit(cache=True)
+@compiled
 def candidate_pairs(lower, upper, monomer_body, body_is_free):
     """Monomer pairs with overlapping boxes, of different bodies, at least one body free.
 
@@ -213,7 +214,7 @@ def candidate_pairs(lower, upper, monomer_body, body_is_free):
 SKIN_FRACTION = 0.05
 
 
-@njit(cache=True)
+@compiled
 def listed_candidate_pairs(lower, upper, monomer_body, body_is_free, list_first, list_second, list_lower,
                            list_upper):
     """:func:`candidate_pairs` through a neighbour list that is kept while it stays exact.

@@ -13,10 +13,11 @@ contact), so that clusters add up exactly as in the other engines.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.extending import overload
 
 from refdem import contact
+from refdem.compiled.jit import compiled
 
 
 @overload(contact.select)
@@ -27,7 +28,7 @@ def _scalar_select(condition, if_true, if_false):
     return None
 
 
-vector_length = njit(cache=True)(contact.vector_length)
+vector_length = compiled(contact.vector_length)
 
 
 @overload(contact.vector_length)
@@ -36,18 +37,18 @@ def _compiled_vector_length(x, y):
     return contact.vector_length
 
 
-reduced_mass = njit(cache=True)(contact.reduced_mass)
-characteristic_length = njit(cache=True)(contact.characteristic_length)
-has_chord = njit(cache=True)(contact.has_chord)
-elastic_force = njit(cache=True)(contact.elastic_force)
-exact_area_rate = njit(cache=True)(contact.exact_area_rate)
-backward_area_rate = njit(cache=True)(contact.backward_area_rate)
-damping_force = njit(cache=True)(contact.damping_force)
-normal_force = njit(cache=True)(contact.normal_force)
-friction_force = njit(cache=True)(contact.friction_force)
+reduced_mass = compiled(contact.reduced_mass)
+characteristic_length = compiled(contact.characteristic_length)
+has_chord = compiled(contact.has_chord)
+elastic_force = compiled(contact.elastic_force)
+exact_area_rate = compiled(contact.exact_area_rate)
+backward_area_rate = compiled(contact.backward_area_rate)
+damping_force = compiled(contact.damping_force)
+normal_force = compiled(contact.normal_force)
+friction_force = compiled(contact.friction_force)
 
 
-@njit(cache=True)
+@compiled
 def contact_forces(body_p, body_q, area, normal, gradient, rate_moment, point, reference_p, reference_q,
                    spring, previous_area, position, velocity, angular_velocity, mass, is_wall, parameters,
                    switches, body_force, body_torque):

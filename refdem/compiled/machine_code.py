@@ -18,10 +18,10 @@ from pathlib import Path
 from numba.core.registry import CPUDispatcher
 
 from refdem import contact, geometry
-from refdem.compiled import broad_phase, law, overlap, step, validation
+from refdem.compiled import broad_phase, jit, law, overlap, step, validation
 
 _MODULES = (overlap, broad_phase, law, step, validation)
-_SOURCES = (overlap, broad_phase, law, step, contact, geometry)
+_SOURCES = (jit, overlap, broad_phase, law, step, contact, geometry)
 _DIGEST_NAME = "refdem-compiled-sources.sha256"
 
 

@@ -41,9 +41,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from refdem.compiled.broad_phase import bounding_boxes
+from refdem.compiled.jit import compiled
 from refdem.compiled.law import vector_length
 from refdem.geometry import LENGTH_TOLERANCE, TOUCHING_AREA_TOLERANCE
 
@@ -64,19 +64,19 @@ _CLOSING_EDGE = 2.0
 CHAIN_MARGIN = 1e-9
 
 
-@njit(cache=True)
+@compiled
 def work_buffer(max_vertices):
     """Scratch space for :func:`pair_overlap` on polygons of up to ``max_vertices`` vertices."""
     return np.zeros((WORK_ROWS, 4 * max_vertices + 4))
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _on_q_row(vertex_row):
     """Row of the "edge lies on ∂Q" marks that belongs to the vertex rows ``vertex_row``."""
     return _A_ON_Q if vertex_row == _A_X else _B_ON_Q
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _clip_half_plane(work, source, target, count, start_x, start_y, end_x, end_y, tolerance):
     """Keep the part of a convex polygon left of the line start→end (Sutherland–Hodgman).
 
@@ -136,7 +136,7 @@ def _clip_half_plane(work, source, target, count, start_x, start_y, end_x, end_y
     return target, written, near
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _vertex_near_lines(work, point_x, point_y, outline, count, tolerance):
     """True when a point lies within ``tolerance`` of the line of an outline edge."""
     for index in range(count):
@@ -149,7 +149,7 @@ def _vertex_near_lines(work, point_x, point_y, outline, count, tolerance):
     return False
 
 
-@njit(cache=True)
+@compiled
 def _edge_on_outline(work, start_x, start_y, end_x, end_y, outline, outline_length, count, tolerance):
     """True when the edge start→end lies on an edge line of ``outline``, same direction.
 
@@ -172,7 +172,7 @@ def _edge_on_outline(work, start_x, start_y, end_x, end_y, outline, outline_leng
     return False
 
 
-@njit(cache=True)
+@compiled
 def _distance_to_outline(work, point_x, point_y, outline, count):
     """Distance of a point to the nearest edge segment of ``outline``."""
     nearest = np.inf
@@ -188,7 +188,7 @@ def _distance_to_outline(work, point_x, point_y, outline, count):
     return nearest
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _shoelace(work, rows, count):
     """Green's sums of the polygon in rows ``rows`` (x), ``rows + 1`` (y) of ``work``.
 
@@ -214,14 +214,14 @@ def _shoelace(work, rows, count):
     return origin_x, origin_y, twice_area, sum_x, sum_y
 
 
-@njit(cache=True)
+@compiled
 def _polygon_centroid(work, outline, count):
     """Area centroid of a polygon, relative to its first vertex and shifted back."""
     origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, outline, count)
     return origin_x + sum_x / (3.0 * twice_area), origin_y + sum_y / (3.0 * twice_area)
 
 
-@njit(cache=True)
+@compiled
 def _merged_mean(work, candidates, tolerance):
     """Mean of the clusters of candidate points ``work[_CANDIDATE_X/_Y][:candidates]``.
 
@@ -257,7 +257,7 @@ def _merged_mean(work, candidates, tolerance):
     return mean_x, mean_y, clusters
 
 
-@njit(cache=True)
+@compiled
 def _mean_intersection_point(work, vertices, count, n, m, tolerance):
     """Mean of the outline intersection points, merged as in the plain overlap.
 
@@ -289,7 +289,7 @@ def _mean_intersection_point(work, vertices, count, n, m, tolerance):
     return _merged_mean(work, candidates, tolerance)
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_midpoint, work, results, row):
     """Overlap of the convex CCW polygons P = column p (n vertices) and Q = column q (m).
 
@@ -357,7 +357,7 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     return True
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work):
     """The overlap polygon O of P and Q (arguments as :func:`pair_overlap`), relative to a
     reference point on a power-of-two grid coarser than the pair's scale s.
@@ -417,7 +417,7 @@ def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, w
     return vertices, count, degenerate, reference_x, reference_y, scale
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _gradient_and_moment(work, vertices, count, n, m, degenerate, tolerance):
     """The area gradient G (x, y) [m] and the area-rate moment K [m²] about the reference
     point, from the edges of O on one outline only (``docs/model.md#overlap-geometry``), and
@@ -457,7 +457,7 @@ def _gradient_and_moment(work, vertices, count, n, m, degenerate, tolerance):
     return 0.5 * edge_sum_y, -0.5 * edge_sum_x, 0.5 * moment, degenerate
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _contact_normal(work, gradient_x, gradient_y, chord_length, n, m, tolerance):
     """The unit normal from P towards Q: ``-G/|G|``, or for containment (``|G|`` within the
     tolerance) the line between the polygons' centroids, zero if they coincide."""
@@ -473,7 +473,7 @@ def _contact_normal(work, gradient_x, gradient_y, chord_length, n, m, tolerance)
     return 0.0, 0.0
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _projected_copy(work, x, y, polygon, count, reference_x, reference_y, direction_x, direction_y, rows,
                     projection_row):
     """Copy a polygon's vertices relative to the reference point into rows ``rows``,
@@ -500,7 +500,7 @@ def _projected_copy(work, x, y, polygon, count, reference_x, reference_y, direct
     return lowest, lowest_index, highest, highest_index
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _front_polygon(work, n, low, top):
     """Write P' = the front chain of P, closed by a chord, to the rows ``_A_X``, ``_A_Y``.
 
@@ -543,7 +543,7 @@ def _front_polygon(work, n, low, top):
     return count
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _front_chain(work, m, high, bottom):
     """Edges of Q that reach below ``high``: the run around the lowest vertex ``bottom``.
 
@@ -572,7 +572,7 @@ def _front_chain(work, m, high, bottom):
     return edges
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _whole_polygon(work, n):
     """Write P itself to the rows ``_A_X``, ``_A_Y`` (no edge on Q); returns n."""
     for index in range(n):
@@ -582,7 +582,7 @@ def _whole_polygon(work, n):
     return n
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _closing_edge_survives(work, vertices, count):
     """True when an edge of the clipped polygon continues the chord of :func:`_front_polygon`."""
     marks = _on_q_row(vertices)
@@ -592,7 +592,7 @@ def _closing_edge_survives(work, vertices, count):
     return False
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, tolerance):
     """Clip the polygon in rows ``_A_X``, ``_A_Y`` by the half-planes of Q's front chain.
 
@@ -653,7 +653,7 @@ def _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, toler
     return vertices, count, degenerate
 
 
-@njit(cache=True)
+@compiled
 def _classify_edges(work, vertices, count, n, m, tolerance):
     """Degenerate pairs: which overlap edges lie on ∂P, on ∂Q, on both (geometric test).
 
@@ -676,7 +676,7 @@ def _classify_edges(work, vertices, count, n, m, tolerance):
         work[_on_q_row(vertices), index] = 1.0 if on_q else 0.0
 
 
-@njit(cache=True)
+@compiled
 def _mean_crossing_point(work, vertices, count, tolerance):
     """Generic pairs: mean of the overlap vertices where ∂P and ∂Q cross (merged).
 
@@ -694,7 +694,7 @@ def _mean_crossing_point(work, vertices, count, tolerance):
     return _merged_mean(work, candidates, tolerance)
 
 
-@njit(cache=True)
+@compiled
 def overlap_pairs(x, y, count, first, second, need_midpoint):
     """Overlaps of the pairs (first[b], second[b]) of packed polygons, shape (B, RESULT_FIELDS).
 
@@ -723,7 +723,7 @@ def overlap_pairs(x, y, count, first, second, need_midpoint):
     return results
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def disc_of(x, y, count, monomer, centre, radius):
     """Write the disc of polygon ``monomer`` (row of x, y) into ``centre`` (M, 2), ``radius`` (M,)."""
     sum_x = 0.0
@@ -734,7 +734,7 @@ def disc_of(x, y, count, monomer, centre, radius):
     disc_around_mean(x, y, count, monomer, sum_x, sum_y, centre, radius)
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def disc_around_mean(x, y, count, monomer, sum_x, sum_y, centre, radius):
     """Write the disc of polygon ``monomer`` whose vertex coordinates sum to ``sum_x``,
     ``sum_y`` (summed in vertex order): centre the vertex mean, radius the largest vertex
@@ -751,7 +751,7 @@ def disc_around_mean(x, y, count, monomer, sum_x, sum_y, centre, radius):
     radius[monomer] = math.sqrt(largest)
 
 
-@njit(cache=True)
+@compiled
 def bounding_discs(x, y, count):
     """Discs that contain the polygons (rows of x, y): vertex means (M, 2) and radii (M,) [m].
 

@@ -17,10 +17,11 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from refdem.compiled import law
 from refdem.compiled.broad_phase import listed_candidate_pairs
+from refdem.compiled.jit import compiled
 from refdem.compiled.overlap import RESULT_FIELDS, disc_around_mean, pair_overlap, work_buffer
 
 class Switches(NamedTuple):
@@ -74,7 +75,7 @@ class Parameters(NamedTuple):
 STATUS_OK, STATUS_NOT_FINITE, STATUS_RUNAWAY_OVERLAP = 0, 1, 2
 
 
-@njit(cache=True)
+@compiled
 def world_geometry(frame_x, frame_y, vertex_count, monomer_body, position, angle):
     """World vertices ``X_b + R(phi_b) v`` of all monomers, each (M, n_max) [m], with their
     bounding boxes (lower, upper (M, 2)) and discs (centre (M, 2), radius (M,)).
@@ -137,7 +138,7 @@ PARALLEL_MINIMUM_CHUNKS = 4
 microseconds, more than a few hundred pairs take on one."""
 
 
-@njit(cache=True, inline="always")
+@compiled(inline="always")
 def _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
                    start, stop):
     """Overlaps of candidate pairs ``start`` to ``stop - 1``, with one work buffer."""
@@ -149,7 +150,7 @@ def _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoin
                                       centre[p, 1], radius[p], need_midpoint, work, rows, pair)
 
 
-@njit(cache=True, parallel=True)
+@compiled(parallel=True)
 def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching):
     """:func:`overlap_candidates` on the threads: fixed chunks of ``OVERLAP_CHUNK`` pairs.
 
@@ -162,7 +163,7 @@ def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoi
                        block * OVERLAP_CHUNK, min(pairs, (block + 1) * OVERLAP_CHUNK))
 
 
-@njit(cache=True)
+@compiled
 def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows,
                        touching, threaded):
     """Overlaps of all candidate pairs, written to ``rows`` (K, RESULT_FIELDS) and ``touching`` (K,).
@@ -180,7 +181,7 @@ def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_mid
                        0, pairs)
 
 
-@njit(cache=True)
+@compiled
 def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_spring, memory_area,
              neighbour_list, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
              mass, is_free, is_wall, parameters, switches):
@@ -283,7 +284,7 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
             worst_ratio, worst, (list_first, list_second, list_lower, list_upper))
 
 
-@njit(cache=True)
+@compiled
 def _pose_from_nordsieck(nordsieck, free, dt, position, angle, velocity, angular_velocity):
     """Write the free bodies' pose and velocities from rows 0 and 1 of ``nordsieck`` (in place)."""
     for index in range(len(free)):
@@ -296,7 +297,7 @@ def _pose_from_nordsieck(nordsieck, free, dt, position, angle, velocity, angular
         angular_velocity[body] = nordsieck[1, index, 2] / dt
 
 
-@njit(cache=True)
+@compiled
 def _all_finite(position, angle, velocity, angular_velocity):
     for body in range(len(angle)):
         if not (np.isfinite(position[body, 0]) and np.isfinite(position[body, 1]) and np.isfinite(angle[body])
@@ -306,7 +307,7 @@ def _all_finite(position, angle, velocity, angular_velocity):
     return True
 
 
-@njit(cache=True)
+@compiled
 def _body_contact_count(first, second, monomer_body, is_free):
     """Distinct pairs of free bodies in contact (monomers of a body are consecutive)."""
     marker = np.full(len(is_free), -1, dtype=np.int64)
@@ -320,7 +321,7 @@ def _body_contact_count(first, second, monomer_body, is_free):
     return count
 
 
-@njit(cache=True)
+@compiled
 def _predicted(nordsieck, pascal):
     """The Gear predictor: ``pascal`` (values, values) applied to every Nordsieck vector."""
     values, free_count, _ = nordsieck.shape
@@ -335,7 +336,7 @@ def _predicted(nordsieck, pascal):
     return predicted
 
 
-@njit(cache=True)
+@compiled
 def _corrected(predicted, body_force, body_torque, free, mass, inertia, corrector, parameters, switches):
     """The Gear corrector: the Nordsieck vectors after the accelerations of the forces
     (and gravity) replace the predicted ones (``docs/model.md#time-integration``)."""
@@ -357,7 +358,7 @@ def _corrected(predicted, body_force, body_torque, free, mass, inertia, correcto
     return corrected
 
 
-@njit(cache=True)
+@compiled
 def _ledger_powers(first, second, monomer_body, overlap, point, elastic, damping, tangential, position, velocity,
                    angular_velocity, body_force, body_torque, is_free):
     """The four powers of the energy ledger [W] at the corrected state: elastic, damping and
@@ -382,7 +383,7 @@ def _ledger_powers(first, second, monomer_body, overlap, point, elastic, damping
     return power
 
 
-@njit(cache=True)
+@compiled
 def _servo_gap(axis_x, axis_y, bodies, position, angle, frame_x, frame_y, vertex_count, monomer_offsets):
     """The free length between the two bodies ``bodies`` (2,) along the axis (e.g. the lid's
     length between the side walls) [m]: their vertices projected on it, the gap between the
@@ -408,7 +409,7 @@ def _servo_gap(axis_x, axis_y, bodies, position, angle, frame_x, frame_y, vertex
     return extents[0, 0] - extents[1, 1]
 
 
-@njit(cache=True)
+@compiled
 def _servo_step(servo_speed, servo_body, servo_pressure, servo_direction, servo_gap_bodies, body_force, position,
                 angle, velocity, frame_x, frame_y, vertex_count, monomer_offsets, parameters):
     """The pressure servo (paper eqs. 4–5): every servo wall's new speed along its inward
@@ -431,7 +432,7 @@ def _servo_step(servo_speed, servo_body, servo_pressure, servo_direction, servo_
     return new_servo_speed
 
 
-@njit(cache=True)
+@compiled
 def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring, memory_area,
             neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body, monomer_centroid, monomer_area,
             monomer_offsets, mass, inertia, is_free, is_wall, free, driven, pascal, corrector, servo_body,
@@ -526,7 +527,7 @@ def advance(position, angle, velocity, angular_velocity, nordsieck, memory_keys,
 LEDGER_FIELDS = 8
 
 
-@njit(cache=True)
+@compiled
 def advance_steps(count, ledger, position, angle, velocity, angular_velocity, nordsieck, memory_keys, memory_spring,
                   memory_area, neighbour_list, servo_speed, frame_x, frame_y, vertex_count, monomer_body,
                   monomer_centroid, monomer_area, monomer_offsets, mass, inertia, is_free, is_wall, free, driven,

@@ -16,15 +16,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from refdem.compiled.jit import compiled
 from refdem.geometry import CONVEXITY_TOLERANCE, LENGTH_TOLERANCE
 
 AREA_MARGIN = 1e-9
 """Smallest area, in units of the squared extent, that counts as plainly positive."""
 
 
-@njit(cache=True)
+@compiled
 def _plainly_valid(x, y, polygon, vertex_count):
     """Whether column ``polygon`` of ``x``, ``y`` (n, B) is plainly valid (module docstring)."""
     low_x = high_x = x[0, polygon]
@@ -62,7 +62,7 @@ def _plainly_valid(x, y, polygon, vertex_count):
     return crossings == 1 and 0.5 * twice_area > AREA_MARGIN * extent * extent
 
 
-@njit(cache=True)
+@compiled
 def all_plainly_valid(x, y):
     """Whether every polygon of ``x``, ``y`` (n, B), n vertices each, is plainly valid."""
     vertex_count, polygons = x.shape

@@ -4,7 +4,8 @@
 
 The run folder must hold its ``prepared.npz`` (made by the run, not committed). The
 compression is stepped from the prepared packing on the compiled engine, with one and with
-two threads (CPU and wall time per step); then the output's parts are timed on the same
+two threads, ``--steps`` steps in one call as a run takes them between two outputs (CPU and
+wall time per step, after as many steps untimed); then the output's parts are timed on the same
 state: a CSV row with the cell observer, the rewrite of a 330-row CSV and a checkpoint, and
 their share of a step at the campaign's output interval. Start two of these at once to
 measure two runs side by side (docs/engines.md, "What a paper run costs").
@@ -13,18 +14,22 @@ measure two runs side by side (docs/engines.md, "What a paper run costs").
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 import time
 from pathlib import Path
 
-from refdem.biaxial.cell import BiaxialCell
-from refdem.biaxial.compression import compression_simulation
-from refdem.biaxial.observer import cell_observer
-from refdem.biaxial.preparation import PREPARED, Prepared
-from refdem.biaxial.summary import read_summary
-from refdem.compiled.engine import set_threads
-from refdem.io import write_csv
-from refdem.runner import CHECKPOINT_OUTPUTS, save_checkpoint, standard_row
+# this checkout's refdem (an installed copy may be another checkout's)
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from refdem.biaxial.cell import BiaxialCell  # noqa: E402
+from refdem.biaxial.compression import compression_simulation  # noqa: E402
+from refdem.biaxial.observer import cell_observer  # noqa: E402
+from refdem.biaxial.preparation import PREPARED, Prepared  # noqa: E402
+from refdem.biaxial.summary import read_summary  # noqa: E402
+from refdem.compiled.engine import set_threads  # noqa: E402
+from refdem.io import write_csv  # noqa: E402
+from refdem.runner import CHECKPOINT_OUTPUTS, save_checkpoint, standard_row  # noqa: E402
 
 
 def cpu_and_wall(function, repeats: int) -> tuple[float, float]:
@@ -48,8 +53,9 @@ def main(argv=None) -> int:
     step_cpu = {}
     for threads in (1, 2):
         set_threads(threads)
-        step_cpu[threads], wall = cpu_and_wall(simulation.step, arguments.steps)
-        cpu = step_cpu[threads]
+        cpu, wall = cpu_and_wall(lambda: simulation.run(steps=arguments.steps), 1)
+        cpu, wall = cpu / arguments.steps, wall / arguments.steps
+        step_cpu[threads] = cpu
         print(f"{threads} thread(s): {1e3 * cpu:.2f} ms CPU, {1e3 * wall:.2f} ms wall per step "
               f"({simulation.state.contact_count} contacts)")
     observer = cell_observer()

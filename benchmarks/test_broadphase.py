@@ -4,6 +4,12 @@ Run with ``python -m pytest benchmarks/test_broadphase.py --benchmark-enable``. 
 (:func:`test_gate_sweep_and_prune_cost_grows_linearly`) also runs without ``--benchmark-enable``.
 """
 
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -72,12 +78,21 @@ def test_bounding_boxes(benchmark, particle_count):
 
 #: cost(5604 boxes)/cost(1404 boxes): linear work gives 4, the sort's log M factor ≈ 4.8 at
 #: these sizes in the worst case; 6 leaves room for timer noise but fails for quadratic growth
-#: (16) or a quadratic wall term. Measured 4.4–5.0 (CPU time, twelve runs at load 10–14).
+#: (16) or a quadratic wall term. Measured 4.4–5.0 (CPU time, twelve runs at load 10–14), and
+#: 4.36–4.38 on 2026-12-24 in the process of :data:`KEPT_MEMORY`.
 QUADRUPLING_LIMIT = 6.0
 SMALL_CALLS = 4
 
+#: The gate times in a child process whose C library (glibc) keeps freed memory instead of
+#: giving it back to the kernel: there the temporaries of 5604 boxes, above glibc's 128 KiB
+#: mmap threshold, are faulted in afresh on every call (291 page faults, 0.5 ms of 2.2 ms on
+#: 2026-12-24) while those of 1404 boxes, below it, never are. That step at the threshold is
+#: the host kernel's cost, not growth of the algorithm, and it made the ratio 6.0–6.7 there.
+KEPT_MEMORY = {"MALLOC_TRIM_THRESHOLD_": str(32 << 20), "MALLOC_MMAP_THRESHOLD_": str(32 << 20)}
 
-def test_gate_sweep_and_prune_cost_grows_linearly():
+
+def sweep_and_prune_samples() -> dict:
+    """Seconds per call of sort-and-sweep at M = 1404 and 5604 boxes, alternated round by round."""
     small = dense_packing_boxes(1400)
     large = dense_packing_boxes(5600)
     # One timed sample of the small packing is SMALL_CALLS calls, so that both samples last
@@ -87,7 +102,20 @@ def test_gate_sweep_and_prune_cost_grows_linearly():
         rounds=15, warm_calls=1, timed_calls=5,
     )
     samples[1400] = [seconds / SMALL_CALLS for seconds in samples[1400]]
+    return samples
+
+
+def test_gate_sweep_and_prune_cost_grows_linearly():
+    root = Path(__file__).resolve().parent.parent
+    environment = {**os.environ, **KEPT_MEMORY,
+                   "PYTHONPATH": os.pathsep.join(filter(None, (str(root), os.environ.get("PYTHONPATH"))))}
+    child = subprocess.run([sys.executable, __file__], env=environment, capture_output=True, text=True, check=True)
+    samples = {int(size): seconds for size, seconds in json.loads(child.stdout).items()}
     ratio = gates.paired_ratio(samples, 5600, 1400)
     print(f"sweep_and_prune: {1e6 * min(samples[1400]):.0f} µs at M = 1404, {1e6 * min(samples[5600]):.0f} µs "
           f"at M = 5604 (fastest), exponent {np.log(ratio) / np.log(4):.2f}")
     gates.check("sweep_and_prune cost(M = 5604)/cost(M = 1404)", ratio, at_most=QUADRUPLING_LIMIT)
+
+
+if __name__ == "__main__":
+    print(json.dumps(sweep_and_prune_samples()))

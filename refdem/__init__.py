@@ -13,8 +13,10 @@ class _SourceTreeFinder:
     """Finds ``refdem.verification`` and ``refdem.paper_figures`` in a source checkout.
 
     There the two folders sit beside ``refdem/`` (the repository root on sys.path); installed,
-    they are inside the package (pyproject.toml, ``package-dir``) and the ordinary finders,
-    which come first, find them there. This finder only answers for those two names.
+    they are inside the package (pyproject.toml, ``package-dir``), and this finder, which
+    answers only for those two names and only beside a ``pyproject.toml``, leaves them to the
+    ordinary finders. It comes first: the finder of an editable install of another checkout
+    would otherwise give this checkout's refdem that checkout's folders (and documents).
     """
 
     root = Path(__file__).resolve().parent.parent
@@ -27,7 +29,7 @@ class _SourceTreeFinder:
         return PathFinder.find_spec(fullname, [str(cls.root)])
 
 
-sys.meta_path.append(_SourceTreeFinder)
+sys.meta_path.insert(0, _SourceTreeFinder)
 
 from refdem.scene import Scene, SceneError  # noqa: E402
 from refdem.simulation import Simulation, SimulationError  # noqa: E402

@@ -312,6 +312,14 @@ def test_a_file_cut_anywhere_is_refused_or_is_a_complete_input(example, consumer
     assert error.strip().startswith("refdem: error: ") and "\n" not in error.strip(), error
 
 
+def test_bodies_set_up_overlapping_are_refused_before_anything_runs(consumers):
+    """A file cut before the second square's position puts it on the first (position [0, 0])."""
+    example = EXAMPLES / "two_squares.toml"
+    text = example.read_bytes()
+    assert_refused(example, text[:text.index(b"position = [0.0105")], consumers,
+                   "initial state is refused: step 0: runaway overlap between bodies 'left' and 'right'")
+
+
 @QUICK
 @given(garbage=st.binary(min_size=1, max_size=64))
 def test_binary_garbage_is_refused(example, consumers, garbage):

@@ -56,7 +56,10 @@ def _command_run(arguments) -> int:
         return run_biaxial(arguments, cell_from_table(data["biaxial_cell"]))
     refuse_given(arguments, CELL_OPTIONS, "used only with 'biaxial' or a [biaxial_cell] file")
     scene = Scene.from_dict(data)
-    simulation = Simulation(scene, engine=arguments.engine or DEFAULT_ENGINE)
+    try:
+        simulation = Simulation(scene, engine=arguments.engine or DEFAULT_ENGINE)
+    except SimulationError as error:  # the scene's own start (bodies set up overlapping), before any output
+        raise SceneError(f"{arguments.scene}: its initial state is refused: {error}") from None
     steps = arguments.steps or scene.output.steps
     duration = arguments.until or scene.output.duration
     if not steps and duration:

@@ -5,7 +5,8 @@ the cell-list candidate pairs, :mod:`~refdem.compiled.law` the contact law of
 :mod:`refdem.contact` compiled and applied, :mod:`~refdem.compiled.step` the whole step, and
 :mod:`~refdem.compiled.engine` the Python side used by :class:`refdem.simulation.Simulation`
 with ``engine="compiled"``, :mod:`~refdem.compiled.machine_code` the guard that discards
-cached machine code made from other sources.
+cached machine code made from other sources, and :mod:`~refdem.compiled.jit` the options
+every function of the engine is compiled with.
 """
 
 import os

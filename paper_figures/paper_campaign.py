@@ -131,6 +131,8 @@ class Claim:
 CLAIMS = (
     Claim("elongation 1.0 → 1.8 raises the strength (solid dodecagons, Fig. 7)", "solid-e1.8", "solid-e1.0", 1.7),
     Claim("constriction 0 → 30 % raises the strength (ε 1.0, Fig. 10)", "c30-e1.0", "c0-e1.0", 1.5),
+    Claim("constriction 0 → 30 % raises the strength (ε 1.4, Fig. 11)", "c30-e1.4", "c0-e1.4", 1.5),
+    Claim("constriction 0 → 30 % raises the strength (ε 1.8, Fig. 12)", "c30-e1.8", "c0-e1.8", 1.5),
     Claim("both together: (ε 1.8, c-30 %) / (ε 1.0, c-0 %)", "c30-e1.8", "c0-e1.0", 2.5),
     Claim("at Y/4 the constriction effect vanishes (c-30 % / c-0 %, ε 1.0)", "c30-e1.0-Y4", "c0-e1.0-Y4", 1.0,
           alternative=1.5),

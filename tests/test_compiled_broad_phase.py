@@ -1,15 +1,17 @@
 """The compiled broad phase: the cell list and its neighbour list against the brute-force oracle.
 
-Both must return exactly the pairs of :func:`refdem.broadphase.brute_force_pairs`, filtered as
-the engines filter them (docs/model.md, contact detection): different bodies, at least one of
-them free, ``first < second`` in lexicographic order.
+The cell list must return exactly the pairs of :func:`refdem.broadphase.brute_force_pairs`,
+filtered as the engines filter them (docs/model.md, contact detection): different bodies, at
+least one of them free, ``first < second`` in lexicographic order. The neighbour list must
+hold every one of them, in that order, and otherwise only pairs whose boxes do not overlap
+(the overlap kernel's box test rejects those).
 """
 
 import numpy as np
 from hypothesis import given, settings
 
 from refdem.broadphase import brute_force_pairs
-from refdem.compiled.broad_phase import SKIN_FRACTION, candidate_pairs, listed_candidate_pairs
+from refdem.compiled.broad_phase import SKIN_FRACTION, candidate_pairs, current_neighbour_list
 from test_broadphase import box_sets, random_granular_boxes
 
 
@@ -21,6 +23,12 @@ def expected_pairs(lower, upper, owner, is_free):
 
 def empty_list():
     return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2))
+
+
+def overlapping(lower, upper, first, second):
+    """The pairs (first, second) whose closed boxes overlap, in their order."""
+    keep = np.all((lower[first] <= upper[second]) & (lower[second] <= upper[first]), axis=1)
+    return first[keep], second[keep]
 
 
 @settings(max_examples=200, deadline=None)
@@ -50,7 +58,8 @@ def test_neighbour_list_is_exact_along_a_trajectory_and_is_kept_while_it_can_be(
         move[-4:] = 0.0
         lower = lower + move
         upper = upper + move
-        first, second, *new_list = listed_candidate_pairs(lower, upper, owner, is_free, *neighbour_list)
+        new_list = current_neighbour_list(lower, upper, owner, is_free, *neighbour_list)
+        first, second = overlapping(lower, upper, new_list[0], new_list[1])
         if new_list[0] is neighbour_list[0]:
             kept += 1
         else:
@@ -66,9 +75,9 @@ def test_neighbour_list_rebuilds_for_non_finite_boxes():
     rng = np.random.default_rng(3)
     lower, upper, owner = random_granular_boxes(rng, 6)
     is_free = np.ones(owner.max() + 1, dtype=np.bool_)
-    _, _, *neighbour_list = listed_candidate_pairs(lower, upper, owner, is_free, *empty_list())
+    neighbour_list = current_neighbour_list(lower, upper, owner, is_free, *empty_list())
     lower = lower.copy()
     lower[0] = np.nan
-    first, second, *rebuilt = listed_candidate_pairs(lower, upper, owner, is_free, *neighbour_list)
+    rebuilt = current_neighbour_list(lower, upper, owner, is_free, *neighbour_list)
     assert rebuilt[0] is not neighbour_list[0]
-    assert 0 not in first  # a box with NaN corners overlaps nothing, as in the cell list
+    assert 0 not in rebuilt[0] and 0 not in rebuilt[1]  # a box with NaN corners pairs with nothing, as in the cell list

@@ -15,9 +15,10 @@ four times the median box side); a small monomer is filed in the cell of its box
 corner, so that a box can only overlap boxes filed in the 3 × 3 cells around its own.
 Monomers larger than that (walls) are tested against every other monomer: there are few.
 
-Between steps the engine keeps a neighbour list (:func:`listed_candidate_pairs`): the pairs
-of boxes widened by a skin, filtered every step by the current boxes, and built anew only
-when a box leaves its widened box. The filtered list is exactly the cell list's answer.
+Between steps the engine keeps a neighbour list (:func:`current_neighbour_list`): the pairs
+of boxes widened by a skin, built anew only when a box leaves its widened box. It holds every
+pair of the cell list's answer for the current boxes, in the same order, and pairs whose
+current boxes do not overlap, which the overlap kernel's box test rejects.
 """
 
 from __future__ import annotations
@@ -215,15 +216,20 @@ SKIN_FRACTION = 0.05
 
 
 @compiled
-def listed_candidate_pairs(lower, upper, monomer_body, body_is_free, list_first, list_second, list_lower,
+def current_neighbour_list(lower, upper, monomer_body, body_is_free, list_first, list_second, list_lower,
                            list_upper):
-    """:func:`candidate_pairs` through a neighbour list that is kept while it stays exact.
+    """The neighbour list for the current boxes: kept while it stays exact, else built anew.
 
-    The list holds the candidate pairs of widened boxes (``list_lower``, ``list_upper``,
-    each box widened by the skin). While every current box lies inside its widened box, two
-    current boxes that overlap have overlapping widened boxes, so the pair is on the list:
-    the list filtered by the current boxes is exactly :func:`candidate_pairs`, in the same
-    order. Otherwise (or on the first call, with empty arrays) the list is built anew.
+    The list holds the :func:`candidate_pairs` of the boxes widened by the skin
+    (``list_lower``, ``list_upper``). While every current box lies inside its widened box,
+    two current boxes that overlap have overlapping widened boxes, so every candidate pair of
+    the current boxes is on the list, in the order of :func:`candidate_pairs`; the list's
+    other pairs are pairs whose current boxes do not overlap. Otherwise (or on the first call,
+    with empty arrays) the list is built anew. The engine hands the whole list to the overlap
+    kernel, whose box test finds those other pairs no contact
+    (:func:`refdem.compiled.overlap.pair_overlap`): so the contacts are those of the
+    candidate pairs, in the same order, and filtering the list first cost more (8–9 % of a
+    compression step of the paper cells) than the kernel spends on the extra pairs.
 
     Parameters
     ----------
@@ -236,10 +242,8 @@ def listed_candidate_pairs(lower, upper, monomer_body, body_is_free, list_first,
 
     Returns
     -------
-    first, second : ndarray of int64, shape (K,)
-        As :func:`candidate_pairs` of the current boxes.
     list_first, list_second, list_lower, list_upper
-        The neighbour list to pass to the next call.
+        The neighbour list of the current boxes (the arrays given, when they were kept).
     """
     monomers = len(monomer_body)
     valid = len(list_lower) == monomers
@@ -255,8 +259,4 @@ def listed_candidate_pairs(lower, upper, monomer_body, body_is_free, list_first,
         list_lower = lower - skin
         list_upper = upper + skin
         list_first, list_second = candidate_pairs(list_lower, list_upper, monomer_body, body_is_free)
-    keep = np.empty(len(list_first), dtype=np.bool_)
-    for index in range(len(list_first)):
-        keep[index] = _boxes_overlap(lower, upper, list_first[index], list_second[index])
-    chosen = np.flatnonzero(keep)
-    return list_first[chosen], list_second[chosen], list_first, list_second, list_lower, list_upper
+    return list_first, list_second, list_lower, list_upper

@@ -20,7 +20,7 @@ import numpy as np
 from numba import prange
 
 from refdem.compiled import law
-from refdem.compiled.broad_phase import listed_candidate_pairs
+from refdem.compiled.broad_phase import current_neighbour_list
 from refdem.compiled.jit import compiled
 from refdem.compiled.overlap import RESULT_FIELDS, disc_around_mean, pair_overlap, work_buffer
 
@@ -188,7 +188,9 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
     """Contact forces at a (predicted) state.
 
     ``neighbour_list`` is the tuple (first, second, widened lower, widened upper) of
-    :func:`refdem.compiled.broad_phase.listed_candidate_pairs` (empty arrays: none yet).
+    :func:`refdem.compiled.broad_phase.current_neighbour_list` (empty arrays: none yet).
+    Every pair of the list goes to the overlap kernel, whose box test rejects the pairs whose
+    current boxes do not overlap, so the contacts are those of the cell list's candidate pairs.
 
     Returns
     -------
@@ -217,17 +219,17 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
                 np.zeros((0, RESULT_FIELDS)), np.zeros((0, 2)), empty, empty, empty, empty, 0.0, -1, neighbour_list)
     need_midpoint = switches.chord_midpoint
     x, y, lower, upper, centre, radius = world_geometry(frame_x, frame_y, vertex_count, monomer_body, position, angle)
-    candidate_first, candidate_second, list_first, list_second, list_lower, list_upper = listed_candidate_pairs(
+    list_first, list_second, list_lower, list_upper = current_neighbour_list(
         lower, upper, monomer_body, is_free, neighbour_list[0], neighbour_list[1], neighbour_list[2],
         neighbour_list[3])
-    rows = np.empty((len(candidate_first), RESULT_FIELDS))
-    touching = np.empty(len(candidate_first), dtype=np.bool_)
-    overlap_candidates(x, y, lower, upper, vertex_count, candidate_first, candidate_second, need_midpoint, centre,
+    rows = np.empty((len(list_first), RESULT_FIELDS))
+    touching = np.empty(len(list_first), dtype=np.bool_)
+    overlap_candidates(x, y, lower, upper, vertex_count, list_first, list_second, need_midpoint, centre,
                        radius, rows, touching, switches.threaded)
     chosen = np.flatnonzero(touching)
     contacts = len(chosen)
-    first = candidate_first[chosen]
-    second = candidate_second[chosen]
+    first = list_first[chosen]
+    second = list_second[chosen]
     overlap = rows[chosen]
     body_p = monomer_body[first]
     body_q = monomer_body[second]

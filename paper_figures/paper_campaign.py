@@ -1,5 +1,6 @@
 """The paper campaign: 1400-particle cells of every variant behind the paper's claims, seeds
-1–3, in priority order, and the claims each pair of variants tests.
+1–3 and a deciding seed 4 of eight variants, in priority order, and the claims each pair of
+variants tests.
 
 ``examples/sweep_paper.toml`` is :func:`campaign_toml` written out (a test keeps them equal);
 ``refdem sweep examples/sweep_paper.toml --out docs/results/paper`` runs it in this order and
@@ -75,16 +76,23 @@ THIRD = {f"c{round(100 * constriction)}-e{elongation:.1f}": _four(elongation, co
 VARIANTS = {**FIRST, **SECOND, **THIRD}
 """Variant name -> function of the base cell giving the BiaxialCell changes."""
 
+DECIDING_SEEDS = {4: ("c0-e1.0", "c30-e1.0", "c0-e1.4", "c30-e1.4", "c0-e1.0-Y4", "c30-e1.0-Y4",
+                      "c0-e1.0-monomer", "solid-e1.0-2Y")}
+"""Seed -> the variants run for it too, under the default protocol, after every other run: the
+claim pairs of :data:`CLAIMS` whose isotropic verdicts seeds 1–3 left undecided, about 4 seeds
+deciding them (c-30 % / c-0 % at ε 1.0 and 1.4, the Y/4 pair, monomer length / 2Y)."""
+
 
 def run_name(variant_name: str, seed: int, protocol: str | None = None) -> str:
     """Folder name of one run, e.g. ``solid-e1.8-isotropic-seed2``."""
     return f"{variant_name}-{protocol or PAPER_CELL.preparation}-seed{seed}"
 
 
-def campaign_runs(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> dict[str, BiaxialCell]:
+def campaign_runs(base: BiaxialCell = PAPER_CELL, seeds=SEEDS, deciding=DECIDING_SEEDS) -> dict[str, BiaxialCell]:
     """Run name -> cell, in priority order: FIRST under every protocol for seed 1, 2, ...,
-    then SECOND and THIRD under the default protocol for seed 1, 2, ... (a cut from the end
-    never loses a seed of the first claims)."""
+    then SECOND and THIRD under the default protocol for seed 1, 2, ..., then the variants of
+    ``deciding`` (seed -> variant names) under the default protocol (a cut from the end never
+    loses a seed of the first claims)."""
     runs = {}
     for seed in seeds:
         for protocol in PROTOCOLS:
@@ -95,6 +103,9 @@ def campaign_runs(base: BiaxialCell = PAPER_CELL, seeds=SEEDS) -> dict[str, Biax
         for seed in seeds:
             for name, changes in group.items():
                 runs[run_name(name, seed)] = variant(base, seed=seed, max_overlap_fraction=GUARD, **changes(base))
+    for seed, variant_names in deciding.items():
+        for name in variant_names:
+            runs[run_name(name, seed)] = variant(base, seed=seed, max_overlap_fraction=GUARD, **VARIANTS[name](base))
     return runs
 
 
@@ -105,8 +116,9 @@ the paper's cost per run."""
 
 def protocol_study_runs(seeds=SEEDS) -> dict[str, BiaxialCell]:
     """The protocol study (``examples/sweep_protocols.toml``): the FIRST variants under every
-    protocol at :data:`STUDY_PARTICLES` particles, seed 1 of all first."""
-    return {name: replace(cell, particles=STUDY_PARTICLES) for name, cell in campaign_runs(seeds=seeds).items()
+    protocol at :data:`STUDY_PARTICLES` particles, seed 1 of all first (no deciding seeds)."""
+    return {name: replace(cell, particles=STUDY_PARTICLES)
+            for name, cell in campaign_runs(seeds=seeds, deciding={}).items()
             if any(name == run_name(variant_name, cell.seed, cell.preparation) for variant_name in FIRST)}
 
 
@@ -177,9 +189,11 @@ def protocol_study_toml(seeds=SEEDS) -> str:
 
 COMMENTS = (
     "The paper campaign: 1400-particle cells (paper §3, Tab. 1), lid 0.01 m/s, sigma3 = 1e4 N/m,",
-    "10 % strain, seeds 1-3. Order = priority: the elongation triple and the elongation-1.0",
-    "constriction pair under both preparation protocols for every seed, then the other claims'",
-    "variants, then Figs. 11-12, under the default protocol.",
+    "10 % strain, seeds 1-3 and seed 4 of eight variants. Order = priority: the elongation triple",
+    "and the elongation-1.0 constriction pair under both preparation protocols for every seed, then",
+    "the other claims' variants, then Figs. 11-12, under the default protocol; last, under it too,",
+    "seed 4 of the claim pairs whose verdicts seeds 1-3 left undecided (c30/c0 at elongation 1.0",
+    "and 1.4, the Y/4 pair, monomer length/2Y).",
     "The same list as paper_figures/paper_campaign.py (a test keeps them equal). Run (resumable):",
     "    refdem sweep examples/sweep_paper.toml --out docs/results/paper --engine compiled",
 )

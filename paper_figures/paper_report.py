@@ -22,6 +22,7 @@ forced) is listed as excluded and enters no verdict. Writes into ``OUT``:
 from __future__ import annotations
 
 import math
+from collections import Counter
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -30,8 +31,8 @@ import numpy as np
 
 from refdem.campaigns.scheduler import is_finished
 from refdem.paper_figures.stress_strain import load_curve, write_png
-from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, SEEDS,
-                                                 VARIANTS, campaign_runs, run_name)
+from refdem.paper_figures.paper_campaign import (CLAIMS, FIGURES, FLUCTUATION_CLAIMS, VARIANTS,
+                                                 campaign_runs, run_name)
 from refdem.biaxial.cell import PAPER_CELL
 from refdem.biaxial.evaluation import STRENGTHS
 from refdem.io import atomic_write_text, read_csv
@@ -62,20 +63,31 @@ FABRIC_MEASURES = ("initial_fabric_a", "initial_fabric_tilt")
 (the compression axis), 0–90°. NaN for runs whose CSV has no fabric columns."""
 
 
+def seeds_of(runs: dict, protocol: str) -> dict[str, list[int]]:
+    """Variant name -> the seeds of its runs in ``runs`` prepared by ``protocol``, for the
+    variants that have one."""
+    seeds = {variant_name: sorted(cell.seed for name, cell in runs.items()
+                                  if name == run_name(variant_name, cell.seed, protocol))
+             for variant_name in VARIANTS}
+    return {variant_name: variant_seeds for variant_name, variant_seeds in seeds.items() if variant_seeds}
+
+
 def collect(out_dir: str | Path, runs: dict, protocol: str) -> dict:
     """The finished runs of ``runs`` prepared by ``protocol``: ``{"measures": variant ->
-    measure -> (S,) per seed (NaN where not finished or excluded), "finished": variant ->
-    seeds, "left": run names, "excluded": run names, "folders": variant -> seed -> Path,
-    "summaries": run name -> summary, "base": the first run's cell, "stopped": run name ->
-    (strain reached, reason)}``."""
+    measure -> (S,) over the S seeds of the protocol's runs (NaN where the variant has no such
+    run, or it has not finished or is excluded), "seeds": variant -> seeds of its runs
+    (:func:`seeds_of`), "finished": variant -> seeds, "left": run names, "excluded": run names,
+    "folders": variant -> seed -> Path, "summaries": run name -> summary, "base": the first
+    run's cell, "stopped": run name -> (strain reached, reason)}``."""
     out_dir = Path(out_dir)
     measures, finished, folders, left, excluded, stopped, summaries = {}, {}, {}, [], [], {}, {}
-    present = {variant_name for variant_name in VARIANTS
-               if any(run_name(variant_name, seed, protocol) in runs for seed in SEEDS)}
+    variant_seeds = seeds_of(runs, protocol)
+    present = set(variant_seeds)
+    seeds = sorted(set().union(*variant_seeds.values()))
     for variant_name in VARIANTS:
-        values = {name: np.full(len(SEEDS), math.nan) for name in (*MEASURE_NAMES, *FABRIC_MEASURES)}
+        values = {name: np.full(len(seeds), math.nan) for name in (*MEASURE_NAMES, *FABRIC_MEASURES)}
         finished[variant_name], folders[variant_name] = [], {}
-        for position, seed in enumerate(SEEDS):
+        for position, seed in enumerate(seeds):
             name = run_name(variant_name, seed, protocol)
             if name not in runs:
                 continue
@@ -101,14 +113,35 @@ def collect(out_dir: str | Path, runs: dict, protocol: str) -> dict:
     order = list(runs)
     left.sort(key=order.index)  # priority order
     base = next((cell for name, cell in runs.items() if cell.preparation == protocol), next(iter(runs.values())))
-    return {"measures": measures, "finished": finished, "left": left, "excluded": excluded, "folders": folders,
-            "summaries": summaries, "base": base, "stopped": stopped, "protocol": protocol, "present": present}
+    return {"measures": measures, "seeds": variant_seeds, "finished": finished, "left": left, "excluded": excluded,
+            "folders": folders, "summaries": summaries, "base": base, "stopped": stopped, "protocol": protocol,
+            "present": present}
 
 
 def protocols_of(runs: dict) -> list[str]:
     """The preparation protocols of ``runs``, the default first."""
     present = {cell.preparation for cell in runs.values()}
     return sorted(present, key=lambda protocol: (protocol != PAPER_CELL.preparation, protocol))
+
+
+def _seed_range(seeds) -> str:
+    """``1–3`` for consecutive seeds, else ``1, 3``."""
+    if len(seeds) > 1 and list(seeds) == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}–{seeds[-1]}"
+    return ", ".join(map(str, seeds))
+
+
+def seeds_text(datasets: list[dict]) -> str:
+    """The seeds of the runs of :func:`collect`'s datasets: those most variants have, then the
+    variants with others, e.g. ``seeds 1–3 (1–4 for isotropic c0-e1.0, c30-e1.0)``."""
+    groups = {}
+    for data in datasets:
+        for variant_name, seeds in data["seeds"].items():
+            groups.setdefault((data["protocol"], tuple(seeds)), []).append(variant_name)
+    common = Counter(tuple(seeds) for data in datasets for seeds in data["seeds"].values()).most_common(1)[0][0]
+    others = [f"{_seed_range(seeds)} for {protocol} {', '.join(variant_names)}"
+              for (protocol, seeds), variant_names in groups.items() if seeds != common]
+    return f"seeds {_seed_range(common)}" + (f" ({'; '.join(others)})" if others else "")
 
 
 def _mean_sd(values: np.ndarray, scale: float, digits: str) -> str:
@@ -315,7 +348,7 @@ def markdown(datasets: list[dict], title: str, sweep_file: str, out_dir: str) ->
         f"# {title}", "",
         f"Cells: {cell.particles} particles, lid {cell.lid_speed} m/s to {100 * cell.max_strain:g} % strain, "
         f"σ3 = {cell.side_pressure:g} N/m, dt = T·{cell.dt_fraction:g}, {cell.gear_values}-value Gear, "
-        f"seeds {list(SEEDS)}, preparation protocols {', '.join(data['protocol'] for data in datasets)} "
+        f"{seeds_text(datasets)}, preparation protocols {', '.join(data['protocol'] for data in datasets)} "
         f"(`{sweep_file}`; protocols and end criteria: `docs/biaxial.md` §3). Strengths: "
         + " and ".join(STRENGTHS.values()) + "; every other measure is reported too (`docs/biaxial.md` §5).", "",
         f"Rebuilt from the finished runs by `refdem sweep {sweep_file} --out {out_dir} --report-only`; the runs "

@@ -42,6 +42,29 @@ def test_the_first_claims_come_first_for_every_seed():
     assert cells["solid-e1.8-deposited-seed2"].preparation == "deposited"
 
 
+DECIDED = ("c0-e1.0", "c30-e1.0", "c0-e1.4", "c30-e1.4", "c0-e1.0-Y4", "c30-e1.0-Y4", "c0-e1.0-monomer",
+           "solid-e1.0-2Y")
+"""The variants of the claim pairs whose isotropic verdicts seeds 1–3 left undecided."""
+
+
+def test_seed_4_comes_last_for_the_undecided_claim_pairs_only():
+    runs = paper_campaign.campaign_runs()
+    fourth = [name for name, cell in runs.items() if cell.seed == 4]
+    assert fourth == [paper_campaign.run_name(variant, 4, "isotropic") for variant in DECIDED]
+    assert list(runs)[-len(DECIDED):] == fourth
+    for variant in DECIDED:
+        assert runs[paper_campaign.run_name(variant, 4)] == replace(runs[paper_campaign.run_name(variant, 3)], seed=4)
+    pairs = {(claim.numerator, claim.denominator) for claim in paper_campaign.CLAIMS}
+    assert {("c30-e1.0", "c0-e1.0"), ("c30-e1.4", "c0-e1.4"), ("c30-e1.0-Y4", "c0-e1.0-Y4"),
+            ("c0-e1.0-monomer", "solid-e1.0-2Y")} <= pairs
+
+
+def test_the_protocol_study_has_seeds_1_to_3_only():
+    assert (EXAMPLES / "sweep_protocols.toml").read_text() == paper_campaign.protocol_study_toml()
+    study = paper_campaign.protocol_study_runs()
+    assert len(study) == 30 and {cell.seed for cell in study.values()} == {1, 2, 3}
+
+
 def synthetic_run(folder: Path, cell, peak_deviator: float, fluctuation: float, stopped=None, fabric=(0.1, 0.0),
                   held=True, cpu_seconds=10.0) -> None:
     """A finished run: summary with known measures, a prepared packing with the contact
@@ -136,3 +159,34 @@ def test_the_command_lines_paper_cell_is_the_campaigns_cell():
     assert paper_campaign.PAPER_CELL is cell.PAPER_CELL
     solid = paper_campaign.campaign_runs()["solid-e1.0-isotropic-seed1"]
     assert solid == replace(cell.PAPER_CELL, max_overlap_fraction=paper_campaign.GUARD)
+
+
+def test_a_fourth_seed_of_some_variants_is_left_or_paired_and_never_invented(tmp_path):
+    runs = paper_campaign.campaign_runs()
+    factors = {1: 1.0, 2: 1.1, 3: 0.95, 4: 2.0}
+    for seed, factor in factors.items():
+        for variant, q in (("solid-e1.0", 2e4 * factor / 1.1), ("c0-e1.0", 2e4 * factor), ("c30-e1.0", 3e4 * factor)):
+            name = paper_campaign.run_name(variant, seed, "isotropic")
+            if name in runs:
+                synthetic_run(tmp_path / "runs" / name, runs[name], q, 100.0)
+    datasets = [paper_report.collect(tmp_path, runs, protocol) for protocol in paper_report.protocols_of(runs)]
+    isotropic = datasets[0]
+    assert isotropic["finished"]["c0-e1.0"] == [1, 2, 3, 4] and isotropic["finished"]["solid-e1.0"] == [1, 2, 3]
+    left = [name for data in datasets for name in data["left"]]
+    assert set(left) <= set(runs)
+    assert [name for name in left if name.endswith("seed4")] == [
+        paper_campaign.run_name(variant, 4, "isotropic") for variant in DECIDED if variant not in ("c0-e1.0", "c30-e1.0")]
+    rows = {(claim.numerator, claim.denominator, measure): interval
+            for claim, measure, interval, _, _ in paper_report.claim_rows(isotropic)}
+    constriction = rows[("c30-e1.0", "c0-e1.0", "peak_deviator")]
+    assert constriction.seeds == 4 and constriction.estimate == pytest.approx(1.5)
+    composite = rows[("c0-e1.0", "solid-e1.0", "peak_deviator")]  # seed 4 of c0-e1.0 alone is no pair
+    assert composite.seeds == 3 and composite.estimate == pytest.approx(1.1)
+    text = paper_report.markdown(datasets, "title", "examples/sweep_paper.toml", str(tmp_path))
+    assert ("seeds 1–3 (1–4 for isotropic c0-e1.0, c30-e1.0, c0-e1.0-Y4, c30-e1.0-Y4, solid-e1.0-2Y, "
+            "c0-e1.0-monomer, c0-e1.4, c30-e1.4), preparation protocols isotropic, deposited") in text
+    section = text.split("## Preparation \"isotropic\"")[1].split("## Preparation \"deposited\"")[0]
+    assert "| c0-e1.0 | 1,2,3,4 | " in section and "| solid-e1.0 | 1,2,3 | " in section
+    study = paper_campaign.protocol_study_runs()
+    assert paper_report.seeds_text([paper_report.collect(tmp_path, study, protocol)
+                                    for protocol in paper_report.protocols_of(study)]) == "seeds 1–3"

@@ -48,8 +48,9 @@ def verdict_table(folder: Path, runs: dict) -> str:
     excluded = sum(len(data["excluded"]) for data in datasets)
     left = sum(len(data["left"]) for data in datasets)
     cell = datasets[0]["base"]
-    lines = [f"{cell.particles} particles, seeds 1–3, 10 % strain; ratio of means [95 % interval] (seeds): verdict. "
-             f"{finished} runs finished, {excluded} excluded (preparation missed an end criterion), {left} left.", "",
+    lines = [f"{cell.particles} particles, {paper_report.seeds_text(datasets)}, 10 % strain; ratio of means "
+             f"[95 % interval] (seeds): verdict. {finished} runs finished, {excluded} excluded (preparation missed "
+             f"an end criterion), {left} left.", "",
              *paper_report.side_by_side(datasets)]
     return "\n".join(lines)
 

@@ -190,3 +190,30 @@ def test_a_fourth_seed_of_some_variants_is_left_or_paired_and_never_invented(tmp
     study = paper_campaign.protocol_study_runs()
     assert paper_report.seeds_text([paper_report.collect(tmp_path, study, protocol)
                                     for protocol in paper_report.protocols_of(study)]) == "seeds 1–3"
+
+
+def test_the_status_paragraph_reports_the_shared_claims_the_others_counted_and_the_stopped_runs(tmp_path):
+    from refdem.verification.claims import status_text
+
+    runs = paper_campaign.campaign_runs()
+    for seed, factor in {1: 1.0, 2: 1.1, 3: 0.95}.items():
+        for protocol in ("isotropic", "deposited"):
+            for variant, q in (("solid-e1.0", 2e4 * factor), ("solid-e1.8", 1.7 * 2e4 * factor)):
+                name = paper_campaign.run_name(variant, seed, protocol)
+                synthetic_run(tmp_path / "runs" / name, runs[name], q, 100.0)
+        for variant, q in (("c0-e1.4", 2e4 * factor), ("c30-e1.4", 2e4 * factor * (1.0 + 0.01 * seed))):
+            name = paper_campaign.run_name(variant, seed)
+            synthetic_run(tmp_path / "runs" / name, runs[name], q, 100.0,
+                          stopped="runaway overlap between bodies 'lid' and 'p1'" if variant == "c30-e1.4" and seed == 2
+                          else None)
+    text = status_text(tmp_path, runs)
+    finished = 3 * 2 * 2 + 3 * 2
+    assert f"{finished} runs finished, {len(runs) - finished} left, 0 excluded" in text
+    elongation = next(line for line in text.splitlines() if line.startswith("- Elongation 1.0 → 1.8"))
+    assert "paper ×1.7" in elongation
+    assert elongation.count("×1.70 [1.70, 1.70] (3 seeds)") == 4  # both strengths under both protocols
+    assert elongation.count("isotropic, reproduced") == 2 and elongation.count("deposited, reproduced") == 2
+    # the ε 1.4 constriction pair ran under one protocol only: counted, not spelled out (×1.02: below ×1.5)
+    assert ("- The other 10 verdicts (isotropic, table below): 0 reproduced, 2 not reproduced, 0 undecided, "
+            "8 without finished runs.") in text
+    assert "- `c30-e1.4-isotropic-seed2` stopped at 10.0 % strain on its runaway-overlap guard." in text

@@ -62,6 +62,61 @@ def readme_paper() -> str:
     return verdict_table(PAPER, campaign_runs())
 
 
+def status_text(folder: Path, runs: dict) -> str:
+    """The campaign's standing in a paragraph (the status of ``README.md``), from the finished
+    runs of ``runs`` in ``folder``: each claim decided under more than one preparation in
+    both strengths, the verdicts of the others counted, and the runs that stopped early or
+    are left."""
+    from refdem.paper_figures import paper_report
+    from refdem.biaxial.evaluation import STRENGTHS
+
+    datasets = [paper_report.collect(folder, runs, protocol) for protocol in paper_report.protocols_of(runs)]
+    rows = {data["protocol"]: {(claim.text, measure): (paper, interval, outcome)
+                               for claim, measure, interval, paper, outcome in paper_report.claim_rows(data)
+                               if measure in STRENGTHS}
+            for data in datasets}
+    keys = list(dict.fromkeys(key for found in rows.values() for key in found))
+    shared = [text for text in dict.fromkeys(text for text, _ in keys)
+              if sum(any(key[0] == text for key in found) for found in rows.values()) > 1]
+    cell = datasets[0]["base"]
+    finished = sum(len(data["summaries"]) for data in datasets)
+    left = sum(len(data["left"]) for data in datasets)
+    excluded = sum(len(data["excluded"]) for data in datasets)
+    lines = [f"At the paper's size ({cell.particles} particles, {paper_report.seeds_text(datasets)}; {finished} runs "
+             f"finished, {left} left, {excluded} excluded because a preparation missed an end criterion):", ""]
+    for text in shared:
+        paper = next(found[key][0] for found in rows.values() for key in found if key[0] == text)
+        parts = []
+        for measure, label in STRENGTHS.items():
+            cells = [f"{paper_report.interval_text(found[(text, measure)][1], digits='.2f')} {protocol}, "
+                     f"{paper_report.verdict_text(found[(text, measure)][2])}"
+                     for protocol, found in rows.items() if (text, measure) in found]
+            parts.append(f"{label.split(' (')[0]}: " + "; ".join(cells))
+        lines.append(f"- {text[0].upper()}{text[1:]}, paper {paper}. " + ". ".join(part[0].upper() + part[1:] for part in parts) + ".")
+    for protocol, found in rows.items():
+        others = [(interval, outcome) for (text, _), (_, interval, outcome) in found.items() if text not in shared]
+        if others:
+            counts = {word: sum(interval.seeds > 0 and paper_report.verdict_text(outcome).startswith(word)
+                                for interval, outcome in others)
+                      for word in ("reproduced", "not reproduced", "undecided")}
+            unmeasured = sum(interval.seeds == 0 for interval, _ in others)
+            lines.append(f"- The other {len(others)} verdicts ({protocol}, table below): " +
+                         ", ".join(f"{count} {word}" for word, count in counts.items()) +
+                         (f", {unmeasured} without finished runs" if unmeasured else "") + ".")
+    for data in datasets:
+        for name, (strain, reason) in data["stopped"].items():
+            cause = "its runaway-overlap guard" if "runaway overlap" in reason else reason
+            lines.append(f"- `{name}` stopped at {100 * strain:.1f} % strain on {cause}.")
+    return "\n".join(lines)
+
+
+def readme_status() -> str:
+    """The status paragraph of ``README.md``: the paper campaign's standing."""
+    from refdem.paper_figures.paper_campaign import campaign_runs
+
+    return status_text(PAPER, campaign_runs())
+
+
 def readme_protocols() -> str:
     """The verdicts of the 400-particle protocol study in ``README.md``, per preparation."""
     from refdem.paper_figures.paper_campaign import protocol_study_runs
@@ -150,6 +205,7 @@ CLAIMS = [
     Claim("docs/results/paper/README.md", "verdicts", readme_paper),
     Claim("README.md", "protocols", readme_protocols),
     Claim("README.md", "paper", readme_paper),
+    Claim("README.md", "status", readme_status),
     Claim("README.md", "verification", readme_verification),
 ]
 """Registered (document, block, generator) triples."""

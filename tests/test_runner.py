@@ -96,11 +96,12 @@ def test_a_stop_signal_during_the_steps_lets_them_finish_to_the_next_output_and_
         step()
 
     simulation.step = step_that_is_stopped_at_step_37
+    handlers = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))  # SIGINT is ignored in a background job
     with pytest.raises(RunInterrupted, match="interrupted at step 50"):
         run_with_output(simulation, tmp_path, 600)
     assert int(load_npz(tmp_path / CHECKPOINT)["step"]) == 50
     assert len(read_csv(tmp_path / "timeseries.csv")["step"]) == 2  # the rows of steps 0 and 50
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handlers are restored
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == handlers  # restored
     resumed = Simulation(Scene.from_dict(grains_on_floor()))
     assert run_with_output(resumed, tmp_path, 600, resume=True).steps == 600 - 50
 

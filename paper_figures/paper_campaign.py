@@ -1,5 +1,5 @@
 """The paper campaign: 1400-particle cells of every variant behind the paper's claims, seeds
-1–3 and a deciding seed 4 of eight variants, in priority order, and the claims each pair of
+1–3 and deciding seeds 4 and 5 of some variants, in priority order, and the claims each pair of
 variants tests.
 
 ``examples/sweep_paper.toml`` is :func:`campaign_toml` written out (a test keeps them equal);
@@ -77,10 +77,15 @@ VARIANTS = {**FIRST, **SECOND, **THIRD}
 """Variant name -> function of the base cell giving the BiaxialCell changes."""
 
 DECIDING_SEEDS = {4: ("c0-e1.0", "c30-e1.0", "c0-e1.4", "c30-e1.4", "c0-e1.0-Y4", "c30-e1.0-Y4",
-                      "c0-e1.0-monomer", "solid-e1.0-2Y")}
+                      "c0-e1.0-monomer", "solid-e1.0-2Y", "c0-e1.8", "c30-e1.8"),
+                  5: ("c0-e1.4", "c30-e1.4", "c0-e1.8", "c30-e1.8")}
 """Seed -> the variants run for it too, under the default protocol, after every other run: the
-claim pairs of :data:`CLAIMS` whose isotropic verdicts seeds 1–3 left undecided, about 4 seeds
-deciding them (c-30 % / c-0 % at ε 1.0 and 1.4, the Y/4 pair, monomer length / 2Y)."""
+claim pairs of :data:`CLAIMS` whose isotropic verdicts the seeds before left undecided, with
+about one or two seeds more deciding them at the observed spread. Seed 4: c-30 % / c-0 % at
+ε 1.0 and 1.4, the Y/4 pair, monomer length / 2Y (after seeds 1–3), and the pair at ε 1.8
+(its residual q after seeds 1–3). Seed 5: the pairs at ε 1.4 (peak q after seed 4) and ε 1.8.
+Seeds chosen after seeing the spread are a sequential design: a verdict's 95 % interval does
+not correct for that choice."""
 
 
 def run_name(variant_name: str, seed: int, protocol: str | None = None) -> str:
@@ -189,11 +194,11 @@ def protocol_study_toml(seeds=SEEDS) -> str:
 
 COMMENTS = (
     "The paper campaign: 1400-particle cells (paper §3, Tab. 1), lid 0.01 m/s, sigma3 = 1e4 N/m,",
-    "10 % strain, seeds 1-3 and seed 4 of eight variants. Order = priority: the elongation triple",
+    "10 % strain, seeds 1-3, seeds 4-5 of some variants. Order = priority: the elongation triple",
     "and the elongation-1.0 constriction pair under both preparation protocols for every seed, then",
     "the other claims' variants, then Figs. 11-12, under the default protocol; last, under it too,",
-    "seed 4 of the claim pairs whose verdicts seeds 1-3 left undecided (c30/c0 at elongation 1.0",
-    "and 1.4, the Y/4 pair, monomer length/2Y).",
+    "seeds 4 and 5 of the claim pairs whose verdicts the seeds before left undecided",
+    "(DECIDING_SEEDS in paper_figures/paper_campaign.py).",
     "The same list as paper_figures/paper_campaign.py (a test keeps them equal). Run (resumable):",
     "    refdem sweep examples/sweep_paper.toml --out docs/results/paper --engine compiled",
 )

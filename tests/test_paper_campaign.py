@@ -42,20 +42,24 @@ def test_the_first_claims_come_first_for_every_seed():
     assert cells["solid-e1.8-deposited-seed2"].preparation == "deposited"
 
 
-DECIDED = ("c0-e1.0", "c30-e1.0", "c0-e1.4", "c30-e1.4", "c0-e1.0-Y4", "c30-e1.0-Y4", "c0-e1.0-monomer",
-           "solid-e1.0-2Y")
-"""The variants of the claim pairs whose isotropic verdicts seeds 1–3 left undecided."""
+DECIDED = {4: ("c0-e1.0", "c30-e1.0", "c0-e1.4", "c30-e1.4", "c0-e1.0-Y4", "c30-e1.0-Y4", "c0-e1.0-monomer",
+               "solid-e1.0-2Y", "c0-e1.8", "c30-e1.8"),
+           5: ("c0-e1.4", "c30-e1.4", "c0-e1.8", "c30-e1.8")}
+"""Seed -> the variants of the claim pairs whose isotropic verdicts the seeds before left undecided."""
 
 
-def test_seed_4_comes_last_for_the_undecided_claim_pairs_only():
+def test_the_deciding_seeds_come_last_for_the_undecided_claim_pairs_only():
     runs = paper_campaign.campaign_runs()
-    fourth = [name for name, cell in runs.items() if cell.seed == 4]
-    assert fourth == [paper_campaign.run_name(variant, 4, "isotropic") for variant in DECIDED]
-    assert list(runs)[-len(DECIDED):] == fourth
-    for variant in DECIDED:
-        assert runs[paper_campaign.run_name(variant, 4)] == replace(runs[paper_campaign.run_name(variant, 3)], seed=4)
+    deciding = [name for name, cell in runs.items() if cell.seed > 3]
+    assert deciding == [paper_campaign.run_name(variant, seed, "isotropic")
+                        for seed, variants in DECIDED.items() for variant in variants]
+    assert list(runs)[-len(deciding):] == deciding
+    for seed, variants in DECIDED.items():
+        for variant in variants:
+            assert runs[paper_campaign.run_name(variant, seed)] == replace(runs[paper_campaign.run_name(variant, 3)],
+                                                                           seed=seed)
     pairs = {(claim.numerator, claim.denominator) for claim in paper_campaign.CLAIMS}
-    assert {("c30-e1.0", "c0-e1.0"), ("c30-e1.4", "c0-e1.4"), ("c30-e1.0-Y4", "c0-e1.0-Y4"),
+    assert {("c30-e1.0", "c0-e1.0"), ("c30-e1.4", "c0-e1.4"), ("c30-e1.8", "c0-e1.8"), ("c30-e1.0-Y4", "c0-e1.0-Y4"),
             ("c0-e1.0-monomer", "solid-e1.0-2Y")} <= pairs
 
 
@@ -174,8 +178,9 @@ def test_a_fourth_seed_of_some_variants_is_left_or_paired_and_never_invented(tmp
     assert isotropic["finished"]["c0-e1.0"] == [1, 2, 3, 4] and isotropic["finished"]["solid-e1.0"] == [1, 2, 3]
     left = [name for data in datasets for name in data["left"]]
     assert set(left) <= set(runs)
-    assert [name for name in left if name.endswith("seed4")] == [
-        paper_campaign.run_name(variant, 4, "isotropic") for variant in DECIDED if variant not in ("c0-e1.0", "c30-e1.0")]
+    assert [name for name in left if name.endswith(("seed4", "seed5"))] == [
+        paper_campaign.run_name(variant, seed, "isotropic") for seed, variants in DECIDED.items() for variant in variants
+        if (variant, seed) not in (("c0-e1.0", 4), ("c30-e1.0", 4))]
     rows = {(claim.numerator, claim.denominator, measure): interval
             for claim, measure, interval, _, _ in paper_report.claim_rows(isotropic)}
     constriction = rows[("c30-e1.0", "c0-e1.0", "peak_deviator")]
@@ -184,7 +189,8 @@ def test_a_fourth_seed_of_some_variants_is_left_or_paired_and_never_invented(tmp
     assert composite.seeds == 3 and composite.estimate == pytest.approx(1.1)
     text = paper_report.markdown(datasets, "title", "examples/sweep_paper.toml", str(tmp_path))
     assert ("seeds 1–3 (1–4 for isotropic c0-e1.0, c30-e1.0, c0-e1.0-Y4, c30-e1.0-Y4, solid-e1.0-2Y, "
-            "c0-e1.0-monomer, c0-e1.4, c30-e1.4), preparation protocols isotropic, deposited") in text
+            "c0-e1.0-monomer; 1–5 for isotropic c30-e1.8, c0-e1.4, c30-e1.4, c0-e1.8), preparation protocols "
+            "isotropic, deposited") in text
     section = text.split("## Preparation \"isotropic\"")[1].split("## Preparation \"deposited\"")[0]
     assert "| c0-e1.0 | 1,2,3,4 | " in section and "| solid-e1.0 | 1,2,3 | " in section
     study = paper_campaign.protocol_study_runs()

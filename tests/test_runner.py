@@ -96,7 +96,8 @@ def test_a_stop_signal_during_the_steps_lets_them_finish_to_the_next_output_and_
         step()
 
     simulation.step = step_that_is_stopped_at_step_37
-    handlers = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))  # SIGINT is ignored in a background job
+    # compared with the handlers before the run: a background job starts with SIGINT ignored
+    handlers = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))
     with pytest.raises(RunInterrupted, match="interrupted at step 50"):
         run_with_output(simulation, tmp_path, 600)
     assert int(load_npz(tmp_path / CHECKPOINT)["step"]) == 50

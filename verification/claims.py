@@ -75,9 +75,8 @@ def status_text(folder: Path, runs: dict) -> str:
                                for claim, measure, interval, paper, outcome in paper_report.claim_rows(data)
                                if measure in STRENGTHS}
             for data in datasets}
-    keys = list(dict.fromkeys(key for found in rows.values() for key in found))
-    shared = [text for text in dict.fromkeys(text for text, _ in keys)
-              if sum(any(key[0] == text for key in found) for found in rows.values()) > 1]
+    papers = {text: paper for found in rows.values() for (text, _), (paper, _, _) in found.items()}
+    shared = [text for text in papers if sum(any(key[0] == text for key in found) for found in rows.values()) > 1]
     cell = datasets[0]["base"]
     finished = sum(len(data["summaries"]) for data in datasets)
     left = sum(len(data["left"]) for data in datasets)
@@ -85,14 +84,14 @@ def status_text(folder: Path, runs: dict) -> str:
     lines = [f"At the paper's size ({cell.particles} particles, {paper_report.seeds_text(datasets)}; {finished} runs "
              f"finished, {left} left, {excluded} excluded because a preparation missed an end criterion):", ""]
     for text in shared:
-        paper = next(found[key][0] for found in rows.values() for key in found if key[0] == text)
         parts = []
         for measure, label in STRENGTHS.items():
             cells = [f"{paper_report.interval_text(found[(text, measure)][1], digits='.2f')} {protocol}, "
                      f"{paper_report.verdict_text(found[(text, measure)][2])}"
                      for protocol, found in rows.items() if (text, measure) in found]
             parts.append(f"{label.split(' (')[0]}: " + "; ".join(cells))
-        lines.append(f"- {text[0].upper()}{text[1:]}, paper {paper}. " + ". ".join(part[0].upper() + part[1:] for part in parts) + ".")
+        lines.append(f"- {text[0].upper()}{text[1:]}, paper {papers[text]}. "
+                     + ". ".join(part[0].upper() + part[1:] for part in parts) + ".")
     for protocol, found in rows.items():
         others = [(interval, outcome) for (text, _), (_, interval, outcome) in found.items() if text not in shared]
         if others:

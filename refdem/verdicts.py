@@ -12,6 +12,7 @@ A claim compares a measure of two variants (:mod:`refdem.metrics`, one value per
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -22,8 +23,13 @@ CONFIDENCE = 0.95
 """Level of the two-sided intervals unless told otherwise."""
 
 
+@functools.lru_cache(maxsize=None)
 def t_quantile(probability: float, degrees_of_freedom: int) -> float:
-    """Quantile of Student's t distribution (e.g. 0.975 and n − 1 for a 95 % interval)."""
+    """Quantile of Student's t distribution (e.g. 0.975 and n − 1 for a 95 % interval).
+
+    Cached: a root of mpmath's incomplete beta function costs about 10 ms, and every report
+    and generated block asks for the same quantiles (:func:`seeds_to_decide` up to
+    :data:`MAX_SEEDS_CONSIDERED` of them per verdict)."""
     if degrees_of_freedom < 1:
         raise ValueError(f"degrees_of_freedom must be at least 1, got {degrees_of_freedom}")
     nu = mpmath.mpf(degrees_of_freedom)

@@ -38,15 +38,21 @@ class Claim:
     generator: Callable[[], str]
 
 
+def _datasets(folder: Path, runs: dict) -> tuple[list[dict], int, int, int]:
+    """The :func:`refdem.paper_figures.paper_report.collect` datasets of ``runs`` in ``folder``,
+    one per preparation protocol, and the numbers of their runs finished, excluded and left."""
+    from refdem.paper_figures import paper_report
+
+    datasets = [paper_report.collect(folder, runs, protocol) for protocol in paper_report.protocols_of(runs)]
+    return (datasets, *(sum(len(data[key]) for data in datasets) for key in ("summaries", "excluded", "left")))
+
+
 def verdict_table(folder: Path, runs: dict) -> str:
     """The verdicts of the first claims per preparation protocol, in both strengths, from the
     finished runs of ``runs`` in ``folder`` (:mod:`refdem.paper_figures.paper_report`)."""
     from refdem.paper_figures import paper_report
 
-    datasets = [paper_report.collect(folder, runs, protocol) for protocol in paper_report.protocols_of(runs)]
-    finished = sum(len(data["summaries"]) for data in datasets)
-    excluded = sum(len(data["excluded"]) for data in datasets)
-    left = sum(len(data["left"]) for data in datasets)
+    datasets, finished, excluded, left = _datasets(folder, runs)
     cell = datasets[0]["base"]
     lines = [f"{cell.particles} particles, {paper_report.seeds_text(datasets)}, 10 % strain; ratio of means "
              f"[95 % interval] (seeds): verdict. {finished} runs finished, {excluded} excluded (preparation missed "
@@ -70,7 +76,7 @@ def status_text(folder: Path, runs: dict) -> str:
     from refdem.paper_figures import paper_report
     from refdem.biaxial.evaluation import STRENGTHS
 
-    datasets = [paper_report.collect(folder, runs, protocol) for protocol in paper_report.protocols_of(runs)]
+    datasets, finished, excluded, left = _datasets(folder, runs)
     rows = {data["protocol"]: {(claim.text, measure): (paper, interval, outcome)
                                for claim, measure, interval, paper, outcome in paper_report.claim_rows(data)
                                if measure in STRENGTHS}
@@ -78,9 +84,6 @@ def status_text(folder: Path, runs: dict) -> str:
     papers = {text: paper for found in rows.values() for (text, _), (paper, _, _) in found.items()}
     shared = [text for text in papers if sum(any(key[0] == text for key in found) for found in rows.values()) > 1]
     cell = datasets[0]["base"]
-    finished = sum(len(data["summaries"]) for data in datasets)
-    left = sum(len(data["left"]) for data in datasets)
-    excluded = sum(len(data["excluded"]) for data in datasets)
     lines = [f"At the paper's size ({cell.particles} particles, {paper_report.seeds_text(datasets)}; {finished} runs "
              f"finished, {left} left, {excluded} excluded because a preparation missed an end criterion):", ""]
     for text in shared:
@@ -95,7 +98,7 @@ def status_text(folder: Path, runs: dict) -> str:
     for protocol, found in rows.items():
         others = [(interval, outcome) for (text, _), (_, interval, outcome) in found.items() if text not in shared]
         if others:
-            counts = {word: sum(interval.seeds > 0 and paper_report.verdict_text(outcome).startswith(word)
+            counts = {word: sum(interval.seeds > 0 and (outcome.outcome if outcome else "undecided") == word
                                 for interval, outcome in others)
                       for word in ("reproduced", "not reproduced", "undecided")}
             unmeasured = sum(interval.seeds == 0 for interval, _ in others)

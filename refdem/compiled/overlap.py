@@ -43,7 +43,7 @@ import math
 import numpy as np
 
 from refdem.compiled.broad_phase import bounding_boxes
-from refdem.compiled.jit import compiled
+from refdem.compiled.jit import compiled, compiled_without_reference_counts
 from refdem.compiled.law import vector_length
 from refdem.geometry import LENGTH_TOLERANCE, TOUCHING_AREA_TOLERANCE
 
@@ -694,6 +694,39 @@ def _mean_crossing_point(work, vertices, count, tolerance):
     return _merged_mean(work, candidates, tolerance)
 
 
+@compiled_without_reference_counts
+def overlap_range(x, y, lower, upper, count, first, second, need_midpoint, centre, radius, results, touching, work,
+                  start, stop):
+    """:func:`pair_overlap` of the pairs ``start`` to ``stop - 1``, without reference counts.
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (M, n_max)
+        World vertices of M polygons, one row each.
+    lower, upper : ndarray, shape (M, 2)
+        Their bounding boxes; ``centre`` (M, 2), ``radius`` (M,) their discs
+        (:func:`bounding_discs`).
+    count : ndarray of int64, shape (M,)
+    first, second : ndarray of int64, shape (B,)
+        P and Q of every pair.
+    need_midpoint : bool
+    results : ndarray, shape (B, RESULT_FIELDS); touching : ndarray of bool, shape (B,)
+        Written for the pairs of the range: the rows and the return value of :func:`pair_overlap`.
+    work : ndarray
+        A work buffer (:func:`work_buffer`).
+
+    The loop allocates nothing, so it is compiled without numba's reference counts
+    (:data:`refdem.compiled.jit.compiled_without_reference_counts`): each of the dozen inlined
+    helpers a pair calls would otherwise count its array arguments up and down, about 30 %
+    of the time, for the same results.
+    """
+    for row in range(start, stop):
+        p = first[row]
+        q = second[row]
+        touching[row] = pair_overlap(x, y, lower, upper, p, count[p], q, count[q], centre[p, 0], centre[p, 1],
+                                     radius[p], need_midpoint, work, results, row)
+
+
 @compiled
 def overlap_pairs(x, y, count, first, second, need_midpoint):
     """Overlaps of the pairs (first[b], second[b]) of packed polygons, shape (B, RESULT_FIELDS).
@@ -712,14 +745,11 @@ def overlap_pairs(x, y, count, first, second, need_midpoint):
     ndarray, shape (B, RESULT_FIELDS)
         Rows as written by :func:`pair_overlap`.
     """
-    results = np.zeros((len(first), RESULT_FIELDS))
-    work = work_buffer(x.shape[1])
+    results = np.empty((len(first), RESULT_FIELDS))
     centre, radius = bounding_discs(x, y, count)
     lower, upper = bounding_boxes(x, y, count)
-    for row in range(len(first)):
-        p = first[row]
-        pair_overlap(x, y, lower, upper, p, count[p], second[row], count[second[row]], centre[p, 0], centre[p, 1],
-                     radius[p], need_midpoint, work, results, row)
+    overlap_range(x, y, lower, upper, count, first, second, need_midpoint, centre, radius, results,
+                  np.empty(len(first), dtype=np.bool_), work_buffer(x.shape[1]), 0, len(first))
     return results
 
 

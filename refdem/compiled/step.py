@@ -22,7 +22,7 @@ from numba import prange
 from refdem.compiled import law
 from refdem.compiled.broad_phase import current_neighbour_list
 from refdem.compiled.jit import compiled
-from refdem.compiled.overlap import RESULT_FIELDS, disc_around_mean, pair_overlap, work_buffer
+from refdem.compiled.overlap import RESULT_FIELDS, disc_around_mean, overlap_range, work_buffer
 
 class Switches(NamedTuple):
     """Which parts of the step run (bool each)."""
@@ -138,18 +138,6 @@ PARALLEL_MINIMUM_CHUNKS = 4
 microseconds, more than a few hundred pairs take on one."""
 
 
-@compiled(inline="always")
-def _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
-                   start, stop):
-    """Overlaps of candidate pairs ``start`` to ``stop - 1``, with one work buffer."""
-    work = work_buffer(x.shape[1])
-    for pair in range(start, stop):
-        p = first[pair]
-        q = second[pair]
-        touching[pair] = pair_overlap(x, y, lower, upper, p, vertex_count[p], q, vertex_count[q], centre[p, 0],
-                                      centre[p, 1], radius[p], need_midpoint, work, rows, pair)
-
-
 @compiled(parallel=True)
 def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching):
     """:func:`overlap_candidates` on the threads: fixed chunks of ``OVERLAP_CHUNK`` pairs.
@@ -159,8 +147,8 @@ def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoi
     """
     pairs = len(first)
     for block in prange((pairs + OVERLAP_CHUNK - 1) // OVERLAP_CHUNK):
-        _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
-                       block * OVERLAP_CHUNK, min(pairs, (block + 1) * OVERLAP_CHUNK))
+        overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
+                      work_buffer(x.shape[1]), block * OVERLAP_CHUNK, min(pairs, (block + 1) * OVERLAP_CHUNK))
 
 
 @compiled
@@ -177,8 +165,8 @@ def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_mid
     if threaded and pairs >= PARALLEL_MINIMUM_CHUNKS * OVERLAP_CHUNK:
         _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching)
     else:
-        _overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
-                       0, pairs)
+        overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
+                      work_buffer(x.shape[1]), 0, pairs)
 
 
 @compiled

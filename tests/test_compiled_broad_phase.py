@@ -22,7 +22,8 @@ def expected_pairs(lower, upper, owner, is_free):
 
 
 def empty_list():
-    return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2))
+    return (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2)),
+            np.zeros((0, 4), dtype=np.int64))
 
 
 def overlapping(lower, upper, first, second):

@@ -246,7 +246,7 @@ def test_threaded_and_serial_overlaps_are_bit_identical():
     import numba
 
     from refdem.compiled.broad_phase import bounding_boxes
-    from refdem.compiled.overlap import RESULT_FIELDS, bounding_discs
+    from refdem.compiled.overlap import HINT_FIELDS, RESULT_FIELDS, bounding_discs
     from refdem.compiled.step import OVERLAP_CHUNK, PARALLEL_MINIMUM_CHUNKS, overlap_candidates
 
     generator = np.random.default_rng(7)
@@ -260,8 +260,9 @@ def test_threaded_and_serial_overlaps_are_bit_identical():
     results = []
     for threaded in (True, False):
         rows, touching = np.empty((len(first), RESULT_FIELDS)), np.empty(len(first), dtype=np.bool_)
+        hints = np.full((len(first), HINT_FIELDS), -1, dtype=np.int64)
         overlap_candidates(x, y, lower, upper, packed.count, first, second, True, centre, radius, rows, touching,
-                           threaded and numba.get_num_threads() > 1)
+                           hints, threaded and numba.get_num_threads() > 1)
         results.append((rows, touching))
     assert results[0][1].sum() > 100
     np.testing.assert_array_equal(results[0][1], results[1][1])

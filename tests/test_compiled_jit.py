@@ -9,7 +9,7 @@ import numpy as np
 
 from refdem.compiled.broad_phase import bounding_boxes
 from refdem.compiled.jit import compiled, compiled_without_reference_counts
-from refdem.compiled.overlap import RESULT_FIELDS, bounding_discs, overlap_range, work_buffer
+from refdem.compiled.overlap import HINT_FIELDS, RESULT_FIELDS, bounding_discs, overlap_range, work_buffer
 from refdem.compiled.step import advance
 
 
@@ -24,7 +24,7 @@ def reference_count_calls(options) -> tuple[int, float]:
     centre, radius = bounding_discs(x, y, count)
     rows = np.zeros((1, RESULT_FIELDS))
     function(x, y, lower, upper, count, np.array([0]), np.array([1]), False, centre, radius, rows,
-             np.zeros(1, dtype=np.bool_), work_buffer(4), 0, 1)
+             np.zeros(1, dtype=np.bool_), np.full((1, HINT_FIELDS), -1), work_buffer(4), 0, 1)
     module = function.inspect_llvm(function.signatures[0])
     body = re.search(r"^define[^\n]*@_ZN6refdem8compiled7overlap13overlap_range.*?^}", module, flags=re.S | re.M)
     return len(re.findall(r"call[^\n]*@NRT_(?:incref|decref)", body.group(0))), rows[0, 0]

@@ -18,7 +18,10 @@ Monomers larger than that (walls) are tested against every other monomer: there 
 Between steps the engine keeps a neighbour list (:func:`current_neighbour_list`): the pairs
 of boxes widened by a skin, built anew only when a box leaves its widened box. It holds every
 pair of the cell list's answer for the current boxes, in the same order, and pairs whose
-current boxes do not overlap, which the overlap kernel's box test rejects.
+current boxes do not overlap, which the overlap kernel's box test rejects. With each pair it
+keeps the overlap kernel's hint (the crossing edges of a two-crossing overlap,
+:data:`refdem.compiled.overlap.HINT_FIELDS`), carried over to a rebuilt list for the pairs
+that stay on it.
 """
 
 from __future__ import annotations
@@ -217,7 +220,7 @@ SKIN_FRACTION = 0.05
 
 @compiled
 def current_neighbour_list(lower, upper, monomer_body, body_is_free, list_first, list_second, list_lower,
-                           list_upper):
+                           list_upper, list_hints):
     """The neighbour list for the current boxes: kept while it stays exact, else built anew.
 
     The list holds the :func:`candidate_pairs` of the boxes widened by the skin
@@ -239,11 +242,14 @@ def current_neighbour_list(lower, upper, monomer_body, body_is_free, list_first,
     list_first, list_second : ndarray of int64, shape (L,)
     list_lower, list_upper : ndarray, shape (M, 2) or (0, 2)
         The neighbour list and its widened boxes [m].
+    list_hints : ndarray of int64, shape (L, HINT_FIELDS)
+        The overlap kernel's hint of every pair of the list.
 
     Returns
     -------
-    list_first, list_second, list_lower, list_upper
-        The neighbour list of the current boxes (the arrays given, when they were kept).
+    list_first, list_second, list_lower, list_upper, list_hints
+        The neighbour list of the current boxes (the arrays given, when they were kept); a
+        rebuilt list takes the hints of its pairs that were on the old one (-1 for the others).
     """
     monomers = len(monomer_body)
     valid = len(list_lower) == monomers
@@ -258,5 +264,27 @@ def current_neighbour_list(lower, upper, monomer_body, body_is_free, list_first,
         skin = SKIN_FRACTION * _median_side(*_box_sides(lower, upper))
         list_lower = lower - skin
         list_upper = upper + skin
-        list_first, list_second = candidate_pairs(list_lower, list_upper, monomer_body, body_is_free)
-    return list_first, list_second, list_lower, list_upper
+        first, second = candidate_pairs(list_lower, list_upper, monomer_body, body_is_free)
+        list_hints = carried_hints(list_first, list_second, list_hints, first, second)
+        list_first, list_second = first, second
+    return list_first, list_second, list_lower, list_upper, list_hints
+
+
+@compiled
+def carried_hints(old_first, old_second, old_hints, first, second):
+    """The hints of the pairs (first, second) taken from an older list of pairs and hints.
+
+    Both lists are sorted by first and then by second (:func:`candidate_pairs`), so one merge
+    finds the pairs they share. Returns an int64 array of the shape (len(first), H) of
+    ``old_hints`` (len(old_first), H): the old hint of a shared pair, -1 for a new one.
+    """
+    hints = np.full((len(first), old_hints.shape[1]), -1, dtype=np.int64)
+    cursor = 0
+    for index in range(len(first)):
+        while cursor < len(old_first) and (old_first[cursor] < first[index] or (
+                old_first[cursor] == first[index] and old_second[cursor] < second[index])):
+            cursor += 1
+        if cursor < len(old_first) and old_first[cursor] == first[index] and old_second[cursor] == second[index]:
+            for field in range(hints.shape[1]):
+                hints[index, field] = old_hints[cursor, field]
+    return hints

@@ -17,6 +17,7 @@ import numba
 import numpy as np
 
 from refdem.compiled import step as compiled_step
+from refdem.compiled.overlap import HINT_FIELDS
 from refdem.contact_memory import ContactMemory
 from refdem.detection import Contacts
 from refdem.forces import ContactResult
@@ -125,10 +126,11 @@ class CompiledEngine:
         else:
             self._servo = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2), dtype=np.int64))
         self._empty_memory = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
-        # the broad phase's neighbour list: a cache that only saves work (the candidate pairs
-        # are the same with or without it), so it is not part of the state
+        # the broad phase's neighbour list with the overlap kernel's hints: a cache that only
+        # saves work (the candidate pairs and every overlap are the same with or without it),
+        # so it is not part of the state
         self._neighbour_list = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2)),
-                                np.zeros((0, 2)))
+                                np.zeros((0, 2)), np.zeros((0, HINT_FIELDS), dtype=np.int64))
 
     def _current_switches(self) -> compiled_step.Switches:
         """The switches, with ``threaded`` as ``numba.set_num_threads`` left it."""

@@ -1,9 +1,18 @@
-"""The one-pair convex overlap, compiled: the algorithm of :func:`refdem.geometry.overlap`.
+"""The one-pair convex overlap, compiled: the algorithm of :func:`refdem.geometry.overlap`,
+and a closed form for pairs whose outlines cross exactly twice.
 
-The compiled engine clips every candidate pair with the method of the readable plain overlap
+The compiled engine clips a candidate pair with the method of the readable plain overlap
 (Sutherland–Hodgman clipping of P by the half-planes of Q, Green's theorem on the overlap
 polygon O, every edge of O classified as lying on ∂P, on ∂Q or on both), written as loops
-over one work buffer. The conventions are those of ``docs/model.md#overlap-geometry``:
+over one work buffer, unless the outlines cross exactly twice: nearly every contact of a
+packing. Then O is the two crossing points c₁, c₂ and the vertices of each polygon between
+them, verified exactly (:func:`_two_crossing_overlap`); its area and centroid are Green's sums
+over those vertices, and its gradient and moment follow from c₁ and c₂ alone. The two methods
+agree to rounding (about 1e-12 relative on the paper's packings); which one a pair gets
+depends only on the pair, so the same pair gives the same bits in every call. To find the
+two crossing edges without a search, each pair carries a hint from the step before
+(:func:`pair_overlap`): told them, the pair takes 53 instead of 139 ns on the solid paper
+cell (``docs/engines.md``). The conventions are those of ``docs/model.md#overlap-geometry``:
 
 * area A, centroid F and the area gradient ``G = ∇_{x_Q} A`` (coincident edges count ½, so
   that swapping P and Q gives ``-G`` and identical polygons give ``G = 0``);
@@ -15,7 +24,7 @@ over one work buffer. The conventions are those of ``docs/model.md#overlap-geome
 Everything is computed relative to a reference point on a power-of-two grid coarser than s,
 so that coordinates offset by 1e4 m lose nothing (see :func:`refdem.geometry.overlap`).
 
-Speed without changing the result:
+Speed of the clipping, without changing its result:
 
 * Front chains: with u the direction between the two bounding-box centres, the overlap lies
   in the slab min_Q u·x ≤ u·x ≤ max_P u·x (widened by 1e-9 s|u|; a gap wider than that is no
@@ -55,8 +64,11 @@ RESULT_FIELDS = 10
 #: the signed distances of :func:`_clip_half_plane`.
 _P_X, _P_Y, _Q_X, _Q_Y, _P_LENGTH, _Q_LENGTH, _A_X, _A_Y, _B_X, _B_Y, _ON_BOTH = range(11)
 _CANDIDATE_X, _CANDIDATE_Y, _CLUSTER_X, _CLUSTER_Y, _CLUSTER_SIZE, _CLUSTER_FIRST = range(11, 17)
-_A_ON_Q, _B_ON_Q, _P_PROJECTION, _Q_PROJECTION, _CHAIN, _DISTANCE = range(17, 23)
-WORK_ROWS = 23
+_A_ON_Q, _B_ON_Q, _P_PROJECTION, _Q_PROJECTION, _CHAIN, _DISTANCE, _LENS_X, _LENS_Y = range(17, 25)
+WORK_ROWS = 25
+#: Fields of a pair's hint (see :func:`pair_overlap`): the edges of P and Q where ∂P enters Q
+#: and where it leaves it, (i, j, k, l); -1 in the first field for none.
+HINT_FIELDS = 4
 #: Mark of the edge that closes the front chain of P (see :func:`_front_polygon`).
 _CLOSING_EDGE = 2.0
 #: Relative widening (× s·|u|) of the slab that selects the front chains: far above the
@@ -290,7 +302,8 @@ def _mean_intersection_point(work, vertices, count, n, m, tolerance):
 
 
 @compiled(inline="always")
-def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_midpoint, work, results, row):
+def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_midpoint, work, results, row,
+                 hints):
     """Overlap of the convex CCW polygons P = column p (n vertices) and Q = column q (m).
 
     Parameters
@@ -315,6 +328,12 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
         gradient G (x, y) [m], area-rate moment K [m²] about the world origin, chord
         midpoint (x, y) (zero unless requested and ``|G| > 1e-12 s``). All zero when the
         polygons do not overlap.
+    hints : ndarray of int64, shape (B, HINT_FIELDS)
+        ``hints[row]``: the crossing edges (i, j, k, l) of the pair's two-crossing overlap
+        (:func:`_two_crossing_overlap`), read as a guess and written with what this call
+        found (-1 in the first field for none). Only the time depends on the guess: a pair
+        whose outlines cross exactly twice gets the closed form whatever it says, every other
+        pair the clipping.
 
     Returns
     -------
@@ -323,15 +342,34 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
     """
     for field in range(RESULT_FIELDS):
         results[row, field] = 0.0
-    vertices, count, degenerate, reference_x, reference_y, scale = _clipped_overlap(
-        x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work)
+    separated, scale, reference_x, reference_y = _pair_frame(lower, upper, p, q)
+    if separated:
+        return False
+    tolerance = LENGTH_TOLERANCE * scale
+    if 0 <= hints[row, 0] < n and 0 <= hints[row, 1] < m and 0 <= hints[row, 2] < n and 0 <= hints[row, 3] < m:
+        lens_count, first_x, first_y, second_x, second_y = _two_crossing_overlap(
+            x, y, p, n, q, m, hints[row, 0], hints[row, 1], hints[row, 2], hints[row, 3], reference_x,
+            reference_y, tolerance, work)
+        if lens_count > 0:
+            return _two_crossing_results(work, lens_count, first_x, first_y, second_x, second_y, reference_x,
+                                         reference_y, scale, need_midpoint, results, row)
+    vertices, count, degenerate = _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work,
+                                                   scale, reference_x, reference_y)
+    hints[row, 0] = -1
     if count < 3:
         return False
+    if _find_crossing_edges(work, n, m, tolerance, hints, row):
+        lens_count, first_x, first_y, second_x, second_y = _two_crossing_overlap(
+            x, y, p, n, q, m, hints[row, 0], hints[row, 1], hints[row, 2], hints[row, 3], reference_x,
+            reference_y, tolerance, work)
+        if lens_count > 0:
+            return _two_crossing_results(work, lens_count, first_x, first_y, second_x, second_y, reference_x,
+                                         reference_y, scale, need_midpoint, results, row)
+        hints[row, 0] = -1
     origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, vertices, count)
     area = 0.5 * twice_area
     if area <= TOUCHING_AREA_TOLERANCE * scale * scale:
         return False
-    tolerance = LENGTH_TOLERANCE * scale
     gradient_x, gradient_y, moment, degenerate = _gradient_and_moment(work, vertices, count, n, m, degenerate,
                                                                       tolerance)
     chord_length = vector_length(gradient_x, gradient_y)
@@ -358,9 +396,38 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
 
 
 @compiled(inline="always")
-def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work):
-    """The overlap polygon O of P and Q (arguments as :func:`pair_overlap`), relative to a
-    reference point on a power-of-two grid coarser than the pair's scale s.
+def _pair_frame(lower, upper, p, q):
+    """The box test and the frame of the pair P = p, Q = q (boxes ``lower``, ``upper`` (M, 2)).
+
+    Returns
+    -------
+    separated : bool
+        The boxes do not overlap (no contact; the other values are zero).
+    scale : float
+        s, the largest bounding-box side of the pair [m].
+    reference_x, reference_y : float
+        A point on a power-of-two grid coarser than s near the pair [m]: every coordinate of
+        the kernel is taken relative to it.
+    """
+    p_low_x, p_low_y = lower[p, 0], lower[p, 1]
+    p_high_x, p_high_y = upper[p, 0], upper[p, 1]
+    q_low_x, q_low_y = lower[q, 0], lower[q, 1]
+    q_high_x, q_high_y = upper[q, 0], upper[q, 1]
+    if p_low_x > q_high_x or p_low_y > q_high_y or q_low_x > p_high_x or q_low_y > p_high_y:
+        return True, 0.0, 0.0, 0.0
+    scale = max(max(p_high_x - p_low_x, p_high_y - p_low_y), max(q_high_x - q_low_x, q_high_y - q_low_y))
+    mantissa, exponent = math.frexp(scale)
+    grid = math.ldexp(1.0, exponent if mantissa > 0.5 else exponent - 1)  # 2^ceil(log2(scale))
+    reference_x = np.rint(0.25 * (p_low_x + p_high_x + q_low_x + q_high_x) / grid) * grid
+    reference_y = np.rint(0.25 * (p_low_y + p_high_y + q_low_y + q_high_y) / grid) * grid
+    return False, scale, reference_x, reference_y
+
+
+@compiled(inline="always")
+def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work, scale, reference_x,
+                     reference_y):
+    """The overlap polygon O of P and Q (arguments as :func:`pair_overlap`), relative to the
+    reference point of :func:`_pair_frame`, whose ``scale`` s it takes too.
 
     Returns
     -------
@@ -370,23 +437,12 @@ def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, w
         Vertices of O (fewer than 3: no contact).
     degenerate : bool
         The clipping met a vertex of P near a line of Q (see the module docstring).
-    reference_x, reference_y : float
-        The reference point [m].
-    scale : float
-        s, the largest bounding-box side of the pair [m].
     """
     p_low_x, p_low_y = lower[p, 0], lower[p, 1]
     p_high_x, p_high_y = upper[p, 0], upper[p, 1]
     q_low_x, q_low_y = lower[q, 0], lower[q, 1]
     q_high_x, q_high_y = upper[q, 0], upper[q, 1]
-    if p_low_x > q_high_x or p_low_y > q_high_y or q_low_x > p_high_x or q_low_y > p_high_y:
-        return _A_X, 0, False, 0.0, 0.0, 0.0
-    scale = max(max(p_high_x - p_low_x, p_high_y - p_low_y), max(q_high_x - q_low_x, q_high_y - q_low_y))
     tolerance = LENGTH_TOLERANCE * scale
-    mantissa, exponent = math.frexp(scale)
-    grid = math.ldexp(1.0, exponent if mantissa > 0.5 else exponent - 1)  # 2^ceil(log2(scale))
-    reference_x = np.rint(0.25 * (p_low_x + p_high_x + q_low_x + q_high_x) / grid) * grid
-    reference_y = np.rint(0.25 * (p_low_y + p_high_y + q_low_y + q_high_y) / grid) * grid
 
     # the overlap lies in the slab low <= u.x <= high, u the direction between the box centres
     direction_x = 0.5 * (q_low_x + q_high_x - p_low_x - p_high_x)
@@ -399,7 +455,7 @@ def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, w
     high += margin
     low -= margin
     if high < low:
-        return _A_X, 0, False, reference_x, reference_y, scale  # u separates them by more than the margin
+        return _A_X, 0, False  # u separates them by more than the margin
 
     # P lies in the disc (centre, radius): a half-plane of Q that holds the whole disc with a
     # margin leaves P unchanged (and no vertex of P near its line); one that excludes it
@@ -414,7 +470,239 @@ def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, w
         count = _whole_polygon(work, n)
         vertices, count, degenerate = _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach,
                                                            tolerance)
-    return vertices, count, degenerate, reference_x, reference_y, scale
+    return vertices, count, degenerate
+
+
+@compiled(inline="always")
+def _cross(a_x, a_y, b_x, b_y):
+    """The cross product a × b of two plane vectors."""
+    return a_x * b_y - a_y * b_x
+
+
+@compiled(inline="always")
+def _strictly_left(start_x, start_y, end_x, end_y, point_x, point_y, tolerance_squared):
+    """The point lies left of the line start→end, farther from it than the tolerance."""
+    line_x = end_x - start_x
+    line_y = end_y - start_y
+    side = _cross(line_x, line_y, point_x - start_x, point_y - start_y)
+    return side > 0.0 and side * side > tolerance_squared * (line_x * line_x + line_y * line_y)
+
+
+@compiled(inline="always")
+def _crossing_fraction(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y, tolerance_squared, entering):
+    """Where the edge a→b of P crosses the edge start→end of Q, strictly.
+
+    Strictly: each end of either edge lies farther than the tolerance from the other edge's
+    line, on opposite sides; ``entering``: a lies outside Q's line (right of it) and b inside,
+    else the reverse. Returns the fraction t of a→b at the crossing a + t (b - a), or -1.
+    """
+    line_x = end_x - start_x
+    line_y = end_y - start_y
+    side_a = _cross(line_x, line_y, a_x - start_x, a_y - start_y)
+    side_b = _cross(line_x, line_y, b_x - start_x, b_y - start_y)
+    if entering:
+        if not (side_a < 0.0 < side_b):
+            return -1.0
+    elif not (side_b < 0.0 < side_a):
+        return -1.0
+    limit = tolerance_squared * (line_x * line_x + line_y * line_y)
+    if side_a * side_a <= limit or side_b * side_b <= limit:
+        return -1.0
+    edge_x = b_x - a_x
+    edge_y = b_y - a_y
+    side_start = _cross(edge_x, edge_y, start_x - a_x, start_y - a_y)
+    side_end = _cross(edge_x, edge_y, end_x - a_x, end_y - a_y)
+    limit = tolerance_squared * (edge_x * edge_x + edge_y * edge_y)
+    if not (side_start * side_end < 0.0 and side_start * side_start > limit and side_end * side_end > limit):
+        return -1.0
+    return side_a / (side_a - side_b)
+
+
+@compiled
+def _inside_polygon(x, y, polygon, count, reference_x, reference_y, point_x, point_y, tolerance_squared):
+    """The point lies strictly inside the polygon (row ``polygon`` of x, y, ``count``
+    vertices, taken relative to the reference point): strictly left of every edge line."""
+    for index in range(count):
+        following = index + 1 if index + 1 < count else 0
+        if not _strictly_left(x[polygon, index] - reference_x, y[polygon, index] - reference_y,
+                              x[polygon, following] - reference_x, y[polygon, following] - reference_y,
+                              point_x, point_y, tolerance_squared):
+            return False
+    return True
+
+
+@compiled(inline="always")
+def _two_crossing_overlap(x, y, p, n, q, m, i, j, k, l, reference_x, reference_y, tolerance, work):
+    """The overlap polygon of P and Q when ∂P enters Q across edge j of Q on its edge i and
+    leaves it across edge l on its edge k, and their outlines cross nowhere else: verified.
+
+    The overlap O is then c₁, the vertices i + 1 … k of P, c₂, the vertices l + 1 … j of Q,
+    with c₁ and c₂ the two crossing points. It is verified, each test strict by the
+    tolerance (1e-12 s), so that rounding cannot change its outcome:
+
+    * both crossings lie strictly inside their edges (:func:`_crossing_fraction`), and the
+      chord c₁c₂ is longer than the tolerance;
+    * the vertices i + 1 … k of P lie strictly inside Q and strictly right of the line
+      c₁→c₂, and the vertices l + 1 … j of Q strictly inside P and strictly left of it.
+
+    These make O = P ∩ Q: the chord cuts P into the piece of its run i + 1 … k, on the right,
+    which the vertices inside Q put inside Q, and a piece on the left; it cuts Q likewise, its
+    run l + 1 … j on the left, inside P. So P ∩ Q right of the chord is P's piece and left of
+    it Q's piece, and their union is O. A vertex's test against Q is first the quadrilateral
+    c₁, Q[j + 1], Q[l], c₂, which lies inside Q; only a vertex outside it is tested against
+    every edge of Q (and likewise against P).
+
+    Returns
+    -------
+    count : int
+        Vertices of O, written relative to the reference point to the rows ``_LENS_X``,
+        ``_LENS_Y`` of ``work``; 0 when the test fails (not such a pair, or not these edges).
+    first_x, first_y, second_x, second_y : float
+        c₁ and c₂, relative to the reference point.
+    """
+    tolerance_squared = tolerance * tolerance
+    i_next = i + 1 if i + 1 < n else 0
+    j_next = j + 1 if j + 1 < m else 0
+    k_next = k + 1 if k + 1 < n else 0
+    l_next = l + 1 if l + 1 < m else 0
+    p_i_x, p_i_y = x[p, i] - reference_x, y[p, i] - reference_y
+    p_in_x, p_in_y = x[p, i_next] - reference_x, y[p, i_next] - reference_y
+    p_k_x, p_k_y = x[p, k] - reference_x, y[p, k] - reference_y
+    p_kn_x, p_kn_y = x[p, k_next] - reference_x, y[p, k_next] - reference_y
+    q_j_x, q_j_y = x[q, j] - reference_x, y[q, j] - reference_y
+    q_jn_x, q_jn_y = x[q, j_next] - reference_x, y[q, j_next] - reference_y
+    q_l_x, q_l_y = x[q, l] - reference_x, y[q, l] - reference_y
+    q_ln_x, q_ln_y = x[q, l_next] - reference_x, y[q, l_next] - reference_y
+    fraction = _crossing_fraction(p_i_x, p_i_y, p_in_x, p_in_y, q_j_x, q_j_y, q_jn_x, q_jn_y, tolerance_squared,
+                                  True)
+    if fraction < 0.0:
+        return 0, 0.0, 0.0, 0.0, 0.0
+    first_x = p_i_x + fraction * (p_in_x - p_i_x)
+    first_y = p_i_y + fraction * (p_in_y - p_i_y)
+    fraction = _crossing_fraction(p_k_x, p_k_y, p_kn_x, p_kn_y, q_l_x, q_l_y, q_ln_x, q_ln_y, tolerance_squared,
+                                  False)
+    if fraction < 0.0:
+        return 0, 0.0, 0.0, 0.0, 0.0
+    second_x = p_k_x + fraction * (p_kn_x - p_k_x)
+    second_y = p_k_y + fraction * (p_kn_y - p_k_y)
+    chord_x = second_x - first_x
+    chord_y = second_y - first_y
+    if chord_x * chord_x + chord_y * chord_y <= tolerance_squared:
+        return 0, 0.0, 0.0, 0.0, 0.0
+    p_run = k - i if k >= i else k - i + n
+    q_run = j - l if j >= l else j - l + m
+    count = 0
+    work[_LENS_X, count] = first_x
+    work[_LENS_Y, count] = first_y
+    count += 1
+    for offset in range(p_run):
+        vertex = i + 1 + offset
+        vertex = vertex - n if vertex >= n else vertex
+        vertex_x, vertex_y = x[p, vertex] - reference_x, y[p, vertex] - reference_y
+        if not _strictly_left(second_x, second_y, first_x, first_y, vertex_x, vertex_y, tolerance_squared):
+            return 0, 0.0, 0.0, 0.0, 0.0
+        if not (_strictly_left(q_j_x, q_j_y, q_jn_x, q_jn_y, vertex_x, vertex_y, tolerance_squared)
+                and _strictly_left(q_l_x, q_l_y, q_ln_x, q_ln_y, vertex_x, vertex_y, tolerance_squared)
+                and (j_next == l
+                     or _strictly_left(q_jn_x, q_jn_y, q_l_x, q_l_y, vertex_x, vertex_y, tolerance_squared))):
+            if not _inside_polygon(x, y, q, m, reference_x, reference_y, vertex_x, vertex_y, tolerance_squared):
+                return 0, 0.0, 0.0, 0.0, 0.0
+        work[_LENS_X, count] = vertex_x
+        work[_LENS_Y, count] = vertex_y
+        count += 1
+    work[_LENS_X, count] = second_x
+    work[_LENS_Y, count] = second_y
+    count += 1
+    for offset in range(q_run):
+        vertex = l + 1 + offset
+        vertex = vertex - m if vertex >= m else vertex
+        vertex_x, vertex_y = x[q, vertex] - reference_x, y[q, vertex] - reference_y
+        if not _strictly_left(first_x, first_y, second_x, second_y, vertex_x, vertex_y, tolerance_squared):
+            return 0, 0.0, 0.0, 0.0, 0.0
+        if not (_strictly_left(p_k_x, p_k_y, p_kn_x, p_kn_y, vertex_x, vertex_y, tolerance_squared)
+                and _strictly_left(p_i_x, p_i_y, p_in_x, p_in_y, vertex_x, vertex_y, tolerance_squared)
+                and (k_next == i
+                     or _strictly_left(p_kn_x, p_kn_y, p_i_x, p_i_y, vertex_x, vertex_y, tolerance_squared))):
+            if not _inside_polygon(x, y, p, n, reference_x, reference_y, vertex_x, vertex_y, tolerance_squared):
+                return 0, 0.0, 0.0, 0.0, 0.0
+        work[_LENS_X, count] = vertex_x
+        work[_LENS_Y, count] = vertex_y
+        count += 1
+    return count, first_x, first_y, second_x, second_y
+
+
+@compiled(inline="always")
+def _two_crossing_results(work, count, first_x, first_y, second_x, second_y, reference_x, reference_y, scale,
+                          need_midpoint, results, row):
+    """Write the results of a verified two-crossing overlap (:func:`_two_crossing_overlap`) to
+    ``results[row]`` as :func:`pair_overlap` does; returns whether it is a contact.
+
+    Its edges on ∂Q run from c₂ to c₁ and those on ∂P from c₁ to c₂, so the sums of
+    ``docs/model.md#overlap-geometry`` close: G = (c₁ − c₂) rotated by −90°,
+    ``G = (c₁y − c₂y, c₂x − c₁x)``, and K = (|c₂|² − |c₁|²)/2 about the reference point;
+    the normal is −G/|G| (|G| = |c₁c₂| exceeds the tolerance) and the outlines' crossing
+    points are c₁ and c₂.
+    """
+    origin_x, origin_y, twice_area, sum_x, sum_y = _shoelace(work, _LENS_X, count)
+    area = 0.5 * twice_area
+    if area <= TOUCHING_AREA_TOLERANCE * scale * scale:
+        return False
+    gradient_x = first_y - second_y
+    gradient_y = second_x - first_x
+    moment = 0.5 * ((second_x * second_x + second_y * second_y) - (first_x * first_x + first_y * first_y))
+    chord_length = vector_length(gradient_x, gradient_y)
+    results[row, 0] = area
+    results[row, 1] = origin_x + sum_x / (6.0 * area) + reference_x
+    results[row, 2] = origin_y + sum_y / (6.0 * area) + reference_y
+    results[row, 3] = -gradient_x / chord_length
+    results[row, 4] = -gradient_y / chord_length
+    results[row, 5] = gradient_x
+    results[row, 6] = gradient_y
+    results[row, 7] = moment + (reference_x * gradient_y - reference_y * gradient_x)
+    if need_midpoint:
+        mean_x = 0.5 * (first_x + second_x)
+        mean_y = 0.5 * (first_y + second_y)
+        shift = (moment - (mean_x * gradient_y - mean_y * gradient_x)) / chord_length
+        results[row, 8] = mean_x + shift * gradient_y / chord_length + reference_x
+        results[row, 9] = mean_y - shift * gradient_x / chord_length + reference_y
+    return True
+
+
+@compiled
+def _find_crossing_edges(work, n, m, tolerance, hints, row):
+    """Search every edge pair of P and Q (rows ``_P_X``, ``_Q_X`` of ``work``, relative to the
+    reference point) for strict crossings (:func:`_crossing_fraction`); when there are
+    exactly one where ∂P enters Q and one where it leaves, write their edges (i, j, k, l) to
+    ``hints[row]`` and return True.
+
+    A pair that :func:`_two_crossing_overlap` verifies for some edges has no other strict
+    crossing, so this finds those edges: the kernel's result does not depend on its hint.
+    """
+    tolerance_squared = tolerance * tolerance
+    entering = 0
+    leaving = 0
+    for i in range(n):
+        i_next = i + 1 if i + 1 < n else 0
+        a_x, a_y = work[_P_X, i], work[_P_Y, i]
+        b_x, b_y = work[_P_X, i_next], work[_P_Y, i_next]
+        for j in range(m):
+            j_next = j + 1 if j + 1 < m else 0
+            start_x, start_y = work[_Q_X, j], work[_Q_Y, j]
+            end_x, end_y = work[_Q_X, j_next], work[_Q_Y, j_next]
+            if _crossing_fraction(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y, tolerance_squared,
+                                  True) >= 0.0:
+                entering += 1
+                hints[row, 0] = i
+                hints[row, 1] = j
+            elif _crossing_fraction(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y, tolerance_squared,
+                                    False) >= 0.0:
+                leaving += 1
+                hints[row, 2] = i
+                hints[row, 3] = j
+    if entering == 1 and leaving == 1:
+        return True
+    hints[row, 0] = -1
+    return False
 
 
 @compiled(inline="always")
@@ -695,8 +983,8 @@ def _mean_crossing_point(work, vertices, count, tolerance):
 
 
 @compiled_without_reference_counts
-def overlap_range(x, y, lower, upper, count, first, second, need_midpoint, centre, radius, results, touching, work,
-                  start, stop):
+def overlap_range(x, y, lower, upper, count, first, second, need_midpoint, centre, radius, results, touching, hints,
+                  work, start, stop):
     """:func:`pair_overlap` of the pairs ``start`` to ``stop - 1``, without reference counts.
 
     Parameters
@@ -712,6 +1000,8 @@ def overlap_range(x, y, lower, upper, count, first, second, need_midpoint, centr
     need_midpoint : bool
     results : ndarray, shape (B, RESULT_FIELDS); touching : ndarray of bool, shape (B,)
         Written for the pairs of the range: the rows and the return value of :func:`pair_overlap`.
+    hints : ndarray of int64, shape (B, HINT_FIELDS)
+        The pairs' hints, read and written (:func:`pair_overlap`).
     work : ndarray
         A work buffer (:func:`work_buffer`).
 
@@ -724,7 +1014,7 @@ def overlap_range(x, y, lower, upper, count, first, second, need_midpoint, centr
         p = first[row]
         q = second[row]
         touching[row] = pair_overlap(x, y, lower, upper, p, count[p], q, count[q], centre[p, 0], centre[p, 1],
-                                     radius[p], need_midpoint, work, results, row)
+                                     radius[p], need_midpoint, work, results, row, hints)
 
 
 @compiled
@@ -749,7 +1039,8 @@ def overlap_pairs(x, y, count, first, second, need_midpoint):
     centre, radius = bounding_discs(x, y, count)
     lower, upper = bounding_boxes(x, y, count)
     overlap_range(x, y, lower, upper, count, first, second, need_midpoint, centre, radius, results,
-                  np.empty(len(first), dtype=np.bool_), work_buffer(x.shape[1]), 0, len(first))
+                  np.empty(len(first), dtype=np.bool_), np.full((len(first), HINT_FIELDS), -1, dtype=np.int64),
+                  work_buffer(x.shape[1]), 0, len(first))
     return results
 
 

@@ -139,7 +139,8 @@ microseconds, more than a few hundred pairs take on one."""
 
 
 @compiled(parallel=True)
-def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching):
+def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
+                    hints):
     """:func:`overlap_candidates` on the threads: fixed chunks of ``OVERLAP_CHUNK`` pairs.
 
     This is the step's one parallel region: the caller allocates the outputs and the bounding
@@ -148,13 +149,15 @@ def _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoi
     pairs = len(first)
     for block in prange((pairs + OVERLAP_CHUNK - 1) // OVERLAP_CHUNK):
         overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
-                      work_buffer(x.shape[1]), block * OVERLAP_CHUNK, min(pairs, (block + 1) * OVERLAP_CHUNK))
+                      hints, work_buffer(x.shape[1]), block * OVERLAP_CHUNK, min(pairs, (block + 1) * OVERLAP_CHUNK))
 
 
 @compiled
 def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows,
-                       touching, threaded):
-    """Overlaps of all candidate pairs, written to ``rows`` (K, RESULT_FIELDS) and ``touching`` (K,).
+                       touching, hints, threaded):
+    """Overlaps of all candidate pairs, written to ``rows`` (K, RESULT_FIELDS) and ``touching`` (K,);
+    ``hints`` (K, HINT_FIELDS) are the pairs' hints, read and written
+    (:func:`refdem.compiled.overlap.pair_overlap`).
 
     The pairs are independent and each is computed alone, so the results do not depend on how
     the pairs are shared: with ``threaded`` and from ``PARALLEL_MINIMUM_CHUNKS`` chunks on, the
@@ -163,10 +166,11 @@ def overlap_candidates(x, y, lower, upper, vertex_count, first, second, need_mid
     """
     pairs = len(first)
     if threaded and pairs >= PARALLEL_MINIMUM_CHUNKS * OVERLAP_CHUNK:
-        _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching)
+        _overlap_chunks(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
+                        hints)
     else:
         overlap_range(x, y, lower, upper, vertex_count, first, second, need_midpoint, centre, radius, rows, touching,
-                      work_buffer(x.shape[1]), 0, pairs)
+                      hints, work_buffer(x.shape[1]), 0, pairs)
 
 
 @compiled
@@ -207,13 +211,13 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
                 np.zeros((0, RESULT_FIELDS)), np.zeros((0, 2)), empty, empty, empty, empty, 0.0, -1, neighbour_list)
     need_midpoint = switches.chord_midpoint
     x, y, lower, upper, centre, radius = world_geometry(frame_x, frame_y, vertex_count, monomer_body, position, angle)
-    list_first, list_second, list_lower, list_upper = current_neighbour_list(
+    list_first, list_second, list_lower, list_upper, list_hints = current_neighbour_list(
         lower, upper, monomer_body, is_free, neighbour_list[0], neighbour_list[1], neighbour_list[2],
-        neighbour_list[3])
+        neighbour_list[3], neighbour_list[4])
     rows = np.empty((len(list_first), RESULT_FIELDS))
     touching = np.empty(len(list_first), dtype=np.bool_)
     overlap_candidates(x, y, lower, upper, vertex_count, list_first, list_second, need_midpoint, centre,
-                       radius, rows, touching, switches.threaded)
+                       radius, rows, touching, list_hints, switches.threaded)
     chosen = np.flatnonzero(touching)
     contacts = len(chosen)
     first = list_first[chosen]
@@ -271,7 +275,7 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
             worst_ratio = ratio
             worst = index
     return (body_force, body_torque, first, second, overlap, point, elastic, damping, tangential, spring,
-            worst_ratio, worst, (list_first, list_second, list_lower, list_upper))
+            worst_ratio, worst, (list_first, list_second, list_lower, list_upper, list_hints))
 
 
 @compiled

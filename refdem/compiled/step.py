@@ -179,10 +179,11 @@ def evaluate(position, angle, velocity, angular_velocity, memory_keys, memory_sp
              mass, is_free, is_wall, parameters, switches):
     """Contact forces at a (predicted) state.
 
-    ``neighbour_list`` is the tuple (first, second, widened lower, widened upper) of
+    ``neighbour_list`` is the tuple (first, second, widened lower, widened upper, hints) of
     :func:`refdem.compiled.broad_phase.current_neighbour_list` (empty arrays: none yet).
     Every pair of the list goes to the overlap kernel, whose box test rejects the pairs whose
-    current boxes do not overlap, so the contacts are those of the cell list's candidate pairs.
+    current boxes do not overlap, so the contacts are those of the cell list's candidate pairs;
+    the kernel updates the hints in place (:func:`refdem.compiled.overlap.pair_overlap`).
 
     Returns
     -------

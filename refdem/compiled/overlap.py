@@ -353,12 +353,27 @@ def pair_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_
         if lens_count > 0:
             return _two_crossing_results(work, lens_count, first_x, first_y, second_x, second_y, reference_x,
                                          reference_y, scale, need_midpoint, results, row)
-    vertices, count, degenerate = _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work,
-                                                   scale, reference_x, reference_y)
+    return _clipped_pair(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_midpoint, work, results,
+                         row, hints, scale, reference_x, reference_y)
+
+
+@compiled_without_reference_counts
+def _clipped_pair(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, need_midpoint, work, results, row,
+                  hints, scale, reference_x, reference_y):
+    """:func:`pair_overlap` of a pair its hint did not settle: clipped, then searched for two
+    crossing edges; the closed form if there are two, else the clipping's results.
+
+    Out of line, so that the inlined path of a pair told its edges stays short (with the
+    clipping inlined too, that path measured 1.3 × slower), and without reference counts, as
+    the loop that calls it (:func:`overlap_range`).
+    """
+    tolerance = LENGTH_TOLERANCE * scale
+    vertices, count, degenerate, p_start, p_edges, chain = _clipped_overlap(
+        x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, work, scale, reference_x, reference_y)
     hints[row, 0] = -1
     if count < 3:
         return False
-    if _find_crossing_edges(work, n, m, tolerance, hints, row):
+    if _find_crossing_edges(work, n, m, p_start, p_edges, chain, tolerance, hints, row):
         lens_count, first_x, first_y, second_x, second_y = _two_crossing_overlap(
             x, y, p, n, q, m, hints[row, 0], hints[row, 1], hints[row, 2], hints[row, 3], reference_x,
             reference_y, tolerance, work)
@@ -437,6 +452,11 @@ def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, w
         Vertices of O (fewer than 3: no contact).
     degenerate : bool
         The clipping met a vertex of P near a line of Q (see the module docstring).
+    p_start, p_edges : int
+        The edges of P that reach into the slab of the front chains: ``p_edges`` edges from
+        vertex ``p_start`` on. With Q's front chain (``chain`` edges, row ``_CHAIN``) they hold
+        every point where the outlines cross, which lies in the overlap and so in the slab.
+    chain : int
     """
     p_low_x, p_low_y = lower[p, 0], lower[p, 1]
     p_high_x, p_high_y = upper[p, 0], upper[p, 1]
@@ -455,7 +475,7 @@ def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, w
     high += margin
     low -= margin
     if high < low:
-        return _A_X, 0, False  # u separates them by more than the margin
+        return _A_X, 0, False, 0, 0, 0  # u separates them by more than the margin
 
     # P lies in the disc (centre, radius): a half-plane of Q that holds the whole disc with a
     # margin leaves P unchanged (and no vertex of P near its line); one that excludes it
@@ -463,14 +483,16 @@ def _clipped_overlap(x, y, lower, upper, p, n, q, m, disc_x, disc_y, p_radius, w
     centre_x = disc_x - reference_x
     centre_y = disc_y - reference_y
     reach = p_radius * (1.0 + 1e-9) + tolerance
-    count = _front_polygon(work, n, low, top)
+    count, p_start = _front_polygon(work, n, low, top)
+    p_edges = n if count == n else count - 1
     chain = _front_chain(work, m, high, bottom)
     vertices, count, degenerate = _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach, tolerance)
     if count >= 3 and _closing_edge_survives(work, vertices, count):
         count = _whole_polygon(work, n)
+        p_start, p_edges = 0, n
         vertices, count, degenerate = _clip_by_front_chain(work, count, chain, m, centre_x, centre_y, reach,
                                                            tolerance)
-    return vertices, count, degenerate
+    return vertices, count, degenerate, p_start, p_edges, chain
 
 
 @compiled(inline="always")
@@ -669,23 +691,28 @@ def _two_crossing_results(work, count, first_x, first_y, second_x, second_y, ref
 
 
 @compiled
-def _find_crossing_edges(work, n, m, tolerance, hints, row):
-    """Search every edge pair of P and Q (rows ``_P_X``, ``_Q_X`` of ``work``, relative to the
-    reference point) for strict crossings (:func:`_crossing_fraction`); when there are
-    exactly one where ∂P enters Q and one where it leaves, write their edges (i, j, k, l) to
-    ``hints[row]`` and return True.
+def _find_crossing_edges(work, n, m, p_start, p_edges, chain, tolerance, hints, row):
+    """Search the edge pairs that can cross (``p_edges`` edges of P from vertex ``p_start``,
+    Q's front chain of ``chain`` edges in row ``_CHAIN``; :func:`_clipped_overlap`) for strict
+    crossings (:func:`_crossing_fraction`, on the copies of P and Q in rows ``_P_X``, ``_Q_X``,
+    relative to the reference point); when there are exactly one where ∂P enters Q and one
+    where it leaves, write their edges (i, j, k, l) to ``hints[row]`` and return True.
 
     A pair that :func:`_two_crossing_overlap` verifies for some edges has no other strict
-    crossing, so this finds those edges: the kernel's result does not depend on its hint.
+    crossing, and its two lie among these edges, so this finds those edges: the kernel's
+    result does not depend on its hint.
     """
     tolerance_squared = tolerance * tolerance
     entering = 0
     leaving = 0
-    for i in range(n):
+    for offset in range(p_edges):
+        i = p_start + offset
+        i = i - n if i >= n else i
         i_next = i + 1 if i + 1 < n else 0
         a_x, a_y = work[_P_X, i], work[_P_Y, i]
         b_x, b_y = work[_P_X, i_next], work[_P_Y, i_next]
-        for j in range(m):
+        for slot in range(chain):
+            j = int(work[_CHAIN, slot])
             j_next = j + 1 if j + 1 < m else 0
             start_x, start_y = work[_Q_X, j], work[_Q_Y, j]
             end_x, end_y = work[_Q_X, j_next], work[_Q_Y, j_next]
@@ -803,8 +830,11 @@ def _front_polygon(work, n, low, top):
 
     Returns
     -------
-    int
+    count : int
         Vertices of P'.
+    start : int
+        The vertex of P that P' starts at: its edges on ∂P are the ``count - 1`` edges of P
+        from there (all n edges when P' is P, which starts at vertex 0).
     """
     before = 0
     while before < n - 1:
@@ -820,7 +850,7 @@ def _front_polygon(work, n, low, top):
         after += 1
     count = before + after + 3
     if count >= n:
-        return _whole_polygon(work, n)
+        return _whole_polygon(work, n), 0
     for slot in range(count):
         index = top - before - 1 + slot
         index = index + n if index < 0 else (index - n if index >= n else index)
@@ -828,7 +858,8 @@ def _front_polygon(work, n, low, top):
         work[_A_Y, slot] = work[_P_Y, index]
         work[_A_ON_Q, slot] = 0.0
     work[_A_ON_Q, count - 1] = _CLOSING_EDGE
-    return count
+    start = top - before - 1
+    return count, start + n if start < 0 else start
 
 
 @compiled(inline="always")

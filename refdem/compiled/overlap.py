@@ -11,8 +11,9 @@ over those vertices, and its gradient and moment follow from c₁ and c₂ alone
 agree to rounding (about 1e-12 relative on the paper's packings); which one a pair gets
 depends only on the pair, so the same pair gives the same bits in every call. To find the
 two crossing edges without a search, each pair carries a hint from the step before
-(:func:`pair_overlap`): told them, the pair takes 53 instead of 139 ns on the solid paper
-cell (``docs/engines.md``). The conventions are those of ``docs/model.md#overlap-geometry``:
+(:func:`pair_overlap`): told them, the 4031 listed pairs of the compressed solid paper cell
+take 0.21 instead of 0.54 ms (``docs/engines.md``). The conventions are those of
+``docs/model.md#overlap-geometry``:
 
 * area A, centroid F and the area gradient ``G = ∇_{x_Q} A`` (coincident edges count ½, so
   that swapping P and Q gives ``-G`` and identical polygons give ``G = 0``);

@@ -66,9 +66,10 @@ class EnginePair:
 ENGINE_PAIRS = (
     # measured 59–68 (CPU time, nine runs at load 10–14): 40 is 0.68 of the lowest
     EnginePair(slower="plain", faster="vectorized", particles=350, minimum=40.0),
-    # measured 5.7–6.4 (CPU time, four runs at load 3–4, front-chain overlap and neighbour
-    # list): 4.0 is 0.7 of the lowest
-    EnginePair(slower="vectorized", faster="compiled", particles=1400, minimum=4.0),
+    # measured 8.22–9.21 (CPU time, six quiet runs, 2026-12-24, the two-crossing closed form
+    # and no reference counts in the overlap loop; 5.7–6.4 before them): 5.5 is 0.67 of the
+    # lowest
+    EnginePair(slower="vectorized", faster="compiled", particles=1400, minimum=5.5),
 )
 """The engine speed-up gates, one per pair (:func:`test_gate_engine_speedup`); a new engine
 adds one entry. A compiling engine compiles in the first, untimed step of the first round."""

@@ -142,7 +142,12 @@ def standard_row(simulation: Simulation) -> dict:
 
 
 class Progress:
-    """A one-line progress report on stderr, at most once a second."""
+    """A one-line progress report on stderr, at most once a second.
+
+    The rate and the time left are measured from the first report on: the steps before it
+    may include compiling or loading the machine code (37 s against 2 s of steps for the
+    README's quick cell), so the first report gives the rate so far and no time left.
+    """
 
     def __init__(self, total_steps: int, start_step: int = 0, label: str = "refdem", stream=None,
                  describe: Callable[[], str] | None = None):
@@ -153,15 +158,20 @@ class Progress:
         self.describe = describe
         self.start = time.perf_counter()
         self.last = 0.0
+        self.first: tuple[float, int] | None = None
 
     def update(self, step: int, force: bool = False) -> None:
         now = time.perf_counter()
         if not force and now - self.last < 1.0:
             return
         self.last = now
-        done = step - self.start_step
-        rate = done / max(now - self.start, 1e-9)
-        remaining = (self.total - step) / rate if rate > 0 else float("inf")
+        if self.first is None:
+            self.first = (now, step)
+            rate = (step - self.start_step) / max(now - self.start, 1e-9)
+            remaining = float("inf")
+        else:
+            rate = (step - self.first[1]) / max(now - self.first[0], 1e-9)
+            remaining = (self.total - step) / rate if rate > 0 else float("inf")
         extra = f"  {self.describe()}" if self.describe else ""
         self.stream.write(
             f"\r[{self.label}] step {step}/{self.total} ({100.0 * step / max(self.total, 1):5.1f} %)"

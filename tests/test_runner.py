@@ -225,3 +225,21 @@ def test_cli_reports_a_bad_scene_in_one_line_with_exit_code_2(tmp_path, capsys):
     assert len(error.splitlines()) == 1 and "colour" in error
     assert cli.main(["run", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "out"), "--quiet"]) == 2
     assert "missing.toml" in capsys.readouterr().err
+
+
+def test_the_progress_line_measures_its_rate_from_the_first_report_not_from_a_slow_first_call(monkeypatch):
+    """A first call that compiles for 40 s must not make the time left read minutes when the
+    steps then run at 1000 a second."""
+    import io
+
+    from refdem import runner
+
+    clock = iter([0.0, 40.0, 42.0])  # construction, first report after compiling, two seconds later
+    monkeypatch.setattr(runner.time, "perf_counter", lambda: next(clock))
+    stream = io.StringIO()
+    progress = runner.Progress(10000, stream=stream)
+    progress.update(250)
+    assert "left ?" in stream.getvalue()  # the rate so far includes the compilation
+    progress.update(2250)
+    last = stream.getvalue().split("\r")[-1]
+    assert "1000.0 steps/s" in last and "left 0:00:07" in last  # 7750 steps at 1000 a second

@@ -555,6 +555,41 @@ def _inside_polygon(x, y, polygon, count, reference_x, reference_y, point_x, poi
 
 
 @compiled(inline="always")
+def _append_inner_run(x, y, polygon, first_vertex, run, size, chord_start_x, chord_start_y, chord_end_x, chord_end_y,
+                      a_start_x, a_start_y, a_end_x, a_end_y, b_start_x, b_start_y, b_end_x, b_end_y, adjacent,
+                      other, other_size, reference_x, reference_y, tolerance_squared, work, count):
+    """Append the ``run`` vertices of one polygon from ``first_vertex`` on (row ``polygon``
+    of x, y, ``size`` vertices) to the overlap in rows ``_LENS_X``, ``_LENS_Y`` of ``work``
+    from slot ``count`` on, each verified as :func:`_two_crossing_overlap` requires.
+
+    Each vertex must lie strictly left of the chord line start→end and strictly inside the
+    other polygon (row ``other``, ``other_size`` vertices): first tested against the
+    quadrilateral inside it bounded by its crossed edge lines a and b and the line from a's
+    end to b's start (no such line when those are one vertex, ``adjacent``), then, outside
+    it, against every edge. Returns the slots filled after the run, 0 when a vertex fails.
+    """
+    for offset in range(run):
+        vertex = first_vertex + offset
+        vertex = vertex - size if vertex >= size else vertex
+        vertex_x, vertex_y = x[polygon, vertex] - reference_x, y[polygon, vertex] - reference_y
+        if not _strictly_left(chord_start_x, chord_start_y, chord_end_x, chord_end_y, vertex_x, vertex_y,
+                              tolerance_squared):
+            return 0
+        if not (_strictly_left(a_start_x, a_start_y, a_end_x, a_end_y, vertex_x, vertex_y, tolerance_squared)
+                and _strictly_left(b_start_x, b_start_y, b_end_x, b_end_y, vertex_x, vertex_y, tolerance_squared)
+                and (adjacent
+                     or _strictly_left(a_end_x, a_end_y, b_start_x, b_start_y, vertex_x, vertex_y,
+                                       tolerance_squared))):
+            if not _inside_polygon(x, y, other, other_size, reference_x, reference_y, vertex_x, vertex_y,
+                                   tolerance_squared):
+                return 0
+        work[_LENS_X, count] = vertex_x
+        work[_LENS_Y, count] = vertex_y
+        count += 1
+    return count
+
+
+@compiled(inline="always")
 def _two_crossing_overlap(x, y, p, n, q, m, i, j, k, l, reference_x, reference_y, tolerance, work):
     """The overlap polygon of P and Q when ∂P enters Q across edge j of Q on its edge i and
     leaves it across edge l on its edge k, and their outlines cross nowhere else: verified.
@@ -614,43 +649,20 @@ def _two_crossing_overlap(x, y, p, n, q, m, i, j, k, l, reference_x, reference_y
         return 0, 0.0, 0.0, 0.0, 0.0
     p_run = k - i if k >= i else k - i + n
     q_run = j - l if j >= l else j - l + m
-    count = 0
-    work[_LENS_X, count] = first_x
-    work[_LENS_Y, count] = first_y
-    count += 1
-    for offset in range(p_run):
-        vertex = i + 1 + offset
-        vertex = vertex - n if vertex >= n else vertex
-        vertex_x, vertex_y = x[p, vertex] - reference_x, y[p, vertex] - reference_y
-        if not _strictly_left(second_x, second_y, first_x, first_y, vertex_x, vertex_y, tolerance_squared):
-            return 0, 0.0, 0.0, 0.0, 0.0
-        if not (_strictly_left(q_j_x, q_j_y, q_jn_x, q_jn_y, vertex_x, vertex_y, tolerance_squared)
-                and _strictly_left(q_l_x, q_l_y, q_ln_x, q_ln_y, vertex_x, vertex_y, tolerance_squared)
-                and (j_next == l
-                     or _strictly_left(q_jn_x, q_jn_y, q_l_x, q_l_y, vertex_x, vertex_y, tolerance_squared))):
-            if not _inside_polygon(x, y, q, m, reference_x, reference_y, vertex_x, vertex_y, tolerance_squared):
-                return 0, 0.0, 0.0, 0.0, 0.0
-        work[_LENS_X, count] = vertex_x
-        work[_LENS_Y, count] = vertex_y
-        count += 1
+    work[_LENS_X, 0] = first_x
+    work[_LENS_Y, 0] = first_y
+    count = _append_inner_run(x, y, p, i + 1, p_run, n, second_x, second_y, first_x, first_y, q_j_x, q_j_y,
+                              q_jn_x, q_jn_y, q_l_x, q_l_y, q_ln_x, q_ln_y, j_next == l, q, m, reference_x,
+                              reference_y, tolerance_squared, work, 1)
+    if count == 0:
+        return 0, 0.0, 0.0, 0.0, 0.0
     work[_LENS_X, count] = second_x
     work[_LENS_Y, count] = second_y
-    count += 1
-    for offset in range(q_run):
-        vertex = l + 1 + offset
-        vertex = vertex - m if vertex >= m else vertex
-        vertex_x, vertex_y = x[q, vertex] - reference_x, y[q, vertex] - reference_y
-        if not _strictly_left(first_x, first_y, second_x, second_y, vertex_x, vertex_y, tolerance_squared):
-            return 0, 0.0, 0.0, 0.0, 0.0
-        if not (_strictly_left(p_k_x, p_k_y, p_kn_x, p_kn_y, vertex_x, vertex_y, tolerance_squared)
-                and _strictly_left(p_i_x, p_i_y, p_in_x, p_in_y, vertex_x, vertex_y, tolerance_squared)
-                and (k_next == i
-                     or _strictly_left(p_kn_x, p_kn_y, p_i_x, p_i_y, vertex_x, vertex_y, tolerance_squared))):
-            if not _inside_polygon(x, y, p, n, reference_x, reference_y, vertex_x, vertex_y, tolerance_squared):
-                return 0, 0.0, 0.0, 0.0, 0.0
-        work[_LENS_X, count] = vertex_x
-        work[_LENS_Y, count] = vertex_y
-        count += 1
+    count = _append_inner_run(x, y, q, l + 1, q_run, m, first_x, first_y, second_x, second_y, p_k_x, p_k_y,
+                              p_kn_x, p_kn_y, p_i_x, p_i_y, p_in_x, p_in_y, k_next == i, p, n, reference_x,
+                              reference_y, tolerance_squared, work, count + 1)
+    if count == 0:
+        return 0, 0.0, 0.0, 0.0, 0.0
     return count, first_x, first_y, second_x, second_y
 
 

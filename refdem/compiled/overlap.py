@@ -512,33 +512,31 @@ def _strictly_left(start_x, start_y, end_x, end_y, point_x, point_y, tolerance_s
 
 
 @compiled(inline="always")
-def _crossing_fraction(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y, tolerance_squared, entering):
-    """Where the edge a→b of P crosses the edge start→end of Q, strictly.
+def _strict_crossing(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y, tolerance_squared):
+    """Where the edge a→b of P crosses the edge start→end of Q, strictly, and which way.
 
     Strictly: each end of either edge lies farther than the tolerance from the other edge's
-    line, on opposite sides; ``entering``: a lies outside Q's line (right of it) and b inside,
-    else the reverse. Returns the fraction t of a→b at the crossing a + t (b - a), or -1.
+    line, on opposite sides. Returns the fraction t of a→b at the crossing a + t (b - a), or
+    -1 for none, and whether ∂P enters Q there (a outside Q's line, right of it, b inside).
     """
     line_x = end_x - start_x
     line_y = end_y - start_y
     side_a = _cross(line_x, line_y, a_x - start_x, a_y - start_y)
     side_b = _cross(line_x, line_y, b_x - start_x, b_y - start_y)
-    if entering:
-        if not (side_a < 0.0 < side_b):
-            return -1.0
-    elif not (side_b < 0.0 < side_a):
-        return -1.0
+    entering = side_a < 0.0 < side_b
+    if not (entering or side_b < 0.0 < side_a):
+        return -1.0, False
     limit = tolerance_squared * (line_x * line_x + line_y * line_y)
     if side_a * side_a <= limit or side_b * side_b <= limit:
-        return -1.0
+        return -1.0, False
     edge_x = b_x - a_x
     edge_y = b_y - a_y
     side_start = _cross(edge_x, edge_y, start_x - a_x, start_y - a_y)
     side_end = _cross(edge_x, edge_y, end_x - a_x, end_y - a_y)
     limit = tolerance_squared * (edge_x * edge_x + edge_y * edge_y)
     if not (side_start * side_end < 0.0 and side_start * side_start > limit and side_end * side_end > limit):
-        return -1.0
-    return side_a / (side_a - side_b)
+        return -1.0, False
+    return side_a / (side_a - side_b), entering
 
 
 @compiled
@@ -598,7 +596,7 @@ def _two_crossing_overlap(x, y, p, n, q, m, i, j, k, l, reference_x, reference_y
     with c₁ and c₂ the two crossing points. It is verified, each test strict by the
     tolerance (1e-12 s), so that rounding cannot change its outcome:
 
-    * both crossings lie strictly inside their edges (:func:`_crossing_fraction`), and the
+    * both crossings lie strictly inside their edges (:func:`_strict_crossing`), and the
       chord c₁c₂ is longer than the tolerance;
     * the vertices i + 1 … k of P lie strictly inside Q and strictly right of the line
       c₁→c₂, and the vertices l + 1 … j of Q strictly inside P and strictly left of it.
@@ -631,15 +629,15 @@ def _two_crossing_overlap(x, y, p, n, q, m, i, j, k, l, reference_x, reference_y
     q_jn_x, q_jn_y = x[q, j_next] - reference_x, y[q, j_next] - reference_y
     q_l_x, q_l_y = x[q, l] - reference_x, y[q, l] - reference_y
     q_ln_x, q_ln_y = x[q, l_next] - reference_x, y[q, l_next] - reference_y
-    fraction = _crossing_fraction(p_i_x, p_i_y, p_in_x, p_in_y, q_j_x, q_j_y, q_jn_x, q_jn_y, tolerance_squared,
-                                  True)
-    if fraction < 0.0:
+    fraction, entering = _strict_crossing(p_i_x, p_i_y, p_in_x, p_in_y, q_j_x, q_j_y, q_jn_x, q_jn_y,
+                                          tolerance_squared)
+    if fraction < 0.0 or not entering:
         return 0, 0.0, 0.0, 0.0, 0.0
     first_x = p_i_x + fraction * (p_in_x - p_i_x)
     first_y = p_i_y + fraction * (p_in_y - p_i_y)
-    fraction = _crossing_fraction(p_k_x, p_k_y, p_kn_x, p_kn_y, q_l_x, q_l_y, q_ln_x, q_ln_y, tolerance_squared,
-                                  False)
-    if fraction < 0.0:
+    fraction, entering = _strict_crossing(p_k_x, p_k_y, p_kn_x, p_kn_y, q_l_x, q_l_y, q_ln_x, q_ln_y,
+                                          tolerance_squared)
+    if fraction < 0.0 or entering:
         return 0, 0.0, 0.0, 0.0, 0.0
     second_x = p_k_x + fraction * (p_kn_x - p_k_x)
     second_y = p_k_y + fraction * (p_kn_y - p_k_y)
@@ -707,7 +705,7 @@ def _two_crossing_results(work, count, first_x, first_y, second_x, second_y, ref
 def _find_crossing_edges(work, n, m, p_start, p_edges, chain, tolerance, hints, row):
     """Search the edge pairs that can cross (``p_edges`` edges of P from vertex ``p_start``,
     Q's front chain of ``chain`` edges in row ``_CHAIN``; :func:`_clipped_overlap`) for strict
-    crossings (:func:`_crossing_fraction`, on the copies of P and Q in rows ``_P_X``, ``_Q_X``,
+    crossings (:func:`_strict_crossing`, on the copies of P and Q in rows ``_P_X``, ``_Q_X``,
     relative to the reference point); when there are exactly one where ∂P enters Q and one
     where it leaves, write their edges (i, j, k, l) to ``hints[row]`` and return True.
 
@@ -729,13 +727,15 @@ def _find_crossing_edges(work, n, m, p_start, p_edges, chain, tolerance, hints, 
             j_next = j + 1 if j + 1 < m else 0
             start_x, start_y = work[_Q_X, j], work[_Q_Y, j]
             end_x, end_y = work[_Q_X, j_next], work[_Q_Y, j_next]
-            if _crossing_fraction(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y, tolerance_squared,
-                                  True) >= 0.0:
+            fraction, enters = _strict_crossing(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y,
+                                                tolerance_squared)
+            if fraction < 0.0:
+                continue
+            if enters:
                 entering += 1
                 hints[row, 0] = i
                 hints[row, 1] = j
-            elif _crossing_fraction(a_x, a_y, b_x, b_y, start_x, start_y, end_x, end_y, tolerance_squared,
-                                    False) >= 0.0:
+            else:
                 leaving += 1
                 hints[row, 2] = i
                 hints[row, 3] = j
